@@ -1,0 +1,1 @@
+# ca_precompute: visibility, form factors, symbolic light exchange, parallel HDF5 output.

@@ -1,0 +1,1 @@
+# ca_viewer: GPU evaluation and rendering (arrives with the viewer issue).
