@@ -1,1 +1,13 @@
 # ca_precompute: visibility, form factors, symbolic light exchange, parallel HDF5 output.
+add_library(ca_precompute STATIC
+  progress.cpp
+)
+target_include_directories(ca_precompute PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ca_precompute
+  PUBLIC ca_common embree MPI::MPI_C Threads::Threads
+  PRIVATE ca_warnings nlohmann_json::nlohmann_json)
+
+function(ca_precompute_tool name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ca_precompute ca_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+endfunction()
