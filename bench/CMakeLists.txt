@@ -1,1 +1,4 @@
 # Benchmarks print tables; they are not timed tests.
+
+add_executable(bench-form-factors form_factor_convergence.cpp)
+target_link_libraries(bench-form-factors PRIVATE ca_precompute ca_warnings CLI11::CLI11)

@@ -3,14 +3,38 @@
 # to it), used through its serial interface only.
 add_library(ca_common STATIC
   error.cpp
+  json_locator.cpp
+  json_reader.cpp
+  obj_reader.cpp
+  triangulate.cpp
+  scene.cpp
+  h5.cpp
+  model_file.cpp
+  sun.cpp
+  colour.cpp
+  icc.cpp
+  equations.cpp
+  evaluator.cpp
+  eval_request.cpp
+  csv_output.cpp
+  cie_sky.cpp
+  sky_dome.cpp
+  region_mesher.cpp
+  patches.cpp
+  example_scenes.cpp
 )
 target_include_directories(ca_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_common
   PUBLIC glm::glm ca_hdf5
-  PRIVATE ca_warnings nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader PkgConfig::LCMS2)
+  PRIVATE ca_warnings CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::LCMS2)
 
 # Thin command-line tools over ca_common; each only parses its arguments.
 function(ca_common_tool name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ca_common ca_warnings CLI11::CLI11)
 endfunction()
+ca_common_tool(ca-sun cmd/ca-sun.cpp)
+ca_common_tool(ca-sky cmd/ca-sky.cpp)
+ca_common_tool(ca-examples cmd/ca-examples.cpp)
+target_compile_definitions(ca-examples PRIVATE CA_CORNELL_SOURCE="${PROJECT_SOURCE_DIR}/examples/cornell-box")
+ca_common_tool(ca-eval cmd/ca-eval.cpp)

@@ -34,6 +34,10 @@ struct PatchMesh {
 
 // Cuts every triangle of the scene. Edges shared by two triangles are split identically on
 // both sides (no cracks, no T-junctions), using the smaller of the two sides' sizes.
+// Edge-adjacent coplanar triangles of one material are cut as one surface (a long thin
+// rectangle's diagonal would otherwise force slivers), so a patch may straddle two model
+// polygons: its `face` and `normal` are those of the model triangle holding its centroid.
+// Deterministic: the same scene gives the same patches, in the same order.
 PatchMesh make_patches(const Scene& scene);
 
 }  // namespace ca

@@ -89,18 +89,34 @@ struct Scene {
   std::vector<Sensor> sensors;
   Mesh mesh;
   DroppedTriangles dropped;
+  // Things the user may want to know but that don't stop loading, each "file:line: what":
+  // materials in scene.json the model doesn't use, emitters taken from an MTL Ke, ignored OBJ
+  // statements, dropped triangles (one summary line; the details are in `dropped`).
+  std::vector<std::string> warnings;
 
   std::optional<MaterialId> find_material(const std::string& name) const;
   // The patch size a material's surfaces are cut to.
   double patch_size(MaterialId m) const;
 };
 
+// Below this smallest angle a triangle is a sliver. Small on purpose: thin triangles such as a
+// 5 mm trim along a 10 m wall (0.03 degrees) are real surfaces that the patcher re-cuts; only
+// triangles whose shape is lost in the coordinates' rounding are dropped.
+inline constexpr double kDefaultSliverAngleDegrees = 1e-3;
+
 struct SceneLoadOptions {
   bool strict = false;  // fail on degenerate triangles instead of dropping them with a warning
+  double sliver_angle_degrees = kDefaultSliverAngleDegrees;
 };
 
-// Reads scene.json and its model. Throws InputError naming the file, the line and what is
-// wrong; warnings (dropped triangles) are in Scene::dropped.
+// The model -> world transform of a loaded scene (up axis, north and scale), for positions and
+// directions written in model coordinates (as in the OBJ, and lights and sensors in scene.json).
+Vec3 model_to_world_point(const Scene& scene, const Vec3& model_point);
+Vec3 model_to_world_direction(const Scene& scene, const Vec3& model_direction);  // unit length
+
+// Reads scene.json and its model (docs/scene-format.md). Throws InputError naming the file,
+// the line and what is wrong; warnings are in Scene::warnings, dropped triangles in
+// Scene::dropped.
 Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions& options = {});
 
 }  // namespace ca

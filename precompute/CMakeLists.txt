@@ -1,6 +1,13 @@
 # ca_precompute: visibility, form factors, symbolic light exchange, parallel HDF5 output.
 add_library(ca_precompute STATIC
   progress.cpp
+  h5_parallel.cpp
+  ray_scene.cpp
+  form_factors.cpp
+  direct_light.cpp
+  symbolic_exchange.cpp
+  precompute.cpp
+  reference.cpp
 )
 target_include_directories(ca_precompute PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_precompute
@@ -11,3 +18,6 @@ function(ca_precompute_tool name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE ca_precompute ca_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 endfunction()
+
+ca_precompute_tool(ca-precompute cmd/ca-precompute.cpp)
+ca_precompute_tool(ca-reference cmd/ca-reference.cpp)

@@ -1,0 +1,66 @@
+#include "common/csv_output.h"
+
+#include <cstdio>
+#include <fstream>
+
+#include "common/error.h"
+
+namespace ca {
+
+namespace {
+
+// Writes through a temporary file in the same folder and renames it into place.
+template <class Body>
+void write_atomically(const std::filesystem::path& path, Body body) {
+  std::filesystem::path temp = path;
+  temp += ".tmp";
+  {
+    std::ofstream out(temp);
+    if (!out) throw InputError(path.string() + ": cannot open for writing");
+    body(out);
+    out.flush();
+    if (!out) throw InputError(path.string() + ": writing failed");
+  }
+  std::filesystem::rename(temp, path);
+}
+
+std::string row(const char* format, auto... values) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, format, values...);
+  return buf;
+}
+
+}  // namespace
+
+void write_patch_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e) {
+  write_atomically(path, [&](std::ofstream& out) {
+    out << "patch,material,area,cx,cy,cz,nx,ny,nz,E_r,E_g,E_b,illuminance_lx,B_r,B_g,B_b,"
+           "luminance_cdm2\n";
+    for (std::size_t i = 0; i < model.patch_count(); ++i) {
+      const Vec3& c = model.patch_centroid[i];
+      const Vec3& n = model.patch_normal[i];
+      const Rgb& h = e.patch_irradiance[i];
+      const Rgb& b = e.patch_radiosity[i];
+      out << i << ',' << model.materials[model.patch_material[i]].name
+          << row(",%.9g,%.9g,%.9g,%.9g,%.6f,%.6f,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+                 model.patch_area[i], c.x, c.y, c.z, n.x, n.y, n.z, h.r, h.g, h.b, h.luminance(),
+                 b.r, b.g, b.b, b.luminance() / kPi);
+    }
+  });
+}
+
+void write_sensor_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e) {
+  write_atomically(path, [&](std::ofstream& out) {
+    out << "sensor,x,y,z,nx,ny,nz,E_r,E_g,E_b,illuminance_lx\n";
+    for (std::size_t s = 0; s < model.sensors.size(); ++s) {
+      const ModelSensor& m = model.sensors[s];
+      const Rgb& h = e.sensor_irradiance[s];
+      out << m.name
+          << row(",%.9g,%.9g,%.9g,%.6f,%.6f,%.6f,%.9g,%.9g,%.9g,%.9g\n", m.position.x,
+                 m.position.y, m.position.z, m.normal.x, m.normal.y, m.normal.z, h.r, h.g, h.b,
+                 h.luminance());
+    }
+  });
+}
+
+}  // namespace ca

@@ -1,0 +1,18 @@
+// The CSV tables of ca-eval and ca-reference (one header line, then a row per patch or
+// sensor). Written to a temporary name and renamed, so a failed run leaves no partial file.
+#pragma once
+
+#include <filesystem>
+
+#include "common/evaluator.h"
+#include "common/model.h"
+
+namespace ca {
+
+// patch, material, area, cx, cy, cz, nx, ny, nz, E_r, E_g, E_b, illuminance_lx, B_r, B_g, B_b,
+// luminance_cdm2
+void write_patch_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e);
+// sensor, x, y, z, nx, ny, nz, E_r, E_g, E_b, illuminance_lx
+void write_sensor_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e);
+
+}  // namespace ca

@@ -1,0 +1,647 @@
+#include "precompute/precompute.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <mutex>
+#include <ostream>
+#include <unordered_map>
+
+#include "common/error.h"
+#include "common/sky_dome.h"
+#include "precompute/direct_light.h"
+#include "precompute/form_factors.h"
+#include "precompute/progress.h"
+#include "precompute/ray_scene.h"
+#include "precompute/symbolic_exchange.h"
+
+namespace ca {
+
+// ---------------------------------------------------------------------------------------
+// Settings
+
+PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
+  PrecomputeSettings s;
+  s.preset = name;
+  if (name == "draft") {
+    s.bounces = 3;
+    s.tolerance = 1e-3;
+    s.rays = 64;
+    s.sky_level = 5;
+    s.transfer_level = 1;
+    s.sample_points = 1;
+    s.sensor_rays = 2;
+    s.ground_level = 3;
+  } else if (name == "default") {
+    // The defaults of the struct.
+  } else if (name == "final") {
+    s.bounces = 6;
+    s.tolerance = 1e-5;
+    s.rays = 1024;
+    s.sky_level = 6;
+    s.transfer_level = 3;
+    s.sample_points = 16;
+    s.sensor_rays = 16;
+    s.ground_level = 5;
+  } else {
+    throw InputError("--preset: unknown preset \"" + name + "\" (draft, default, final)");
+  }
+  return s;
+}
+
+void PrecomputeSettings::validate() const {
+  auto require = [](bool ok, const std::string& message) {
+    if (!ok) throw InputError(message);
+  };
+  require(!patch_size || (std::isfinite(*patch_size) && *patch_size > 0),
+          "--patch-size: must be a positive length in metres");
+  require(bounces >= 0 && bounces <= Monomial::kMaxDegree,
+          "--bounces: must be 0.." + std::to_string(Monomial::kMaxDegree) +
+              " (the monomial degree limit)");
+  require(std::isfinite(tolerance) && tolerance >= 0 && tolerance < 1,
+          "--tolerance: must be in [0, 1)");
+  require(rays >= 1 && rays <= (1 << 20), "--rays: must be 1..1048576");
+  require(sky_level >= 2 && sky_level <= 8, "--sky-level: must be 2..8");
+  require(transfer_level >= 0 && transfer_level <= sky_level,
+          "--transfer-level: must be 0..sky level (" + std::to_string(sky_level) + ")");
+  require(sample_points >= 1 && sample_points <= 256, "--sample-points: must be 1..256");
+  require(ground_level >= 0 && ground_level <= sky_level, "ground level must be 0..sky level");
+  require(threads >= 0, "--threads: must be ≥ 0");
+}
+
+nlohmann::json PrecomputeSettings::to_json() const {
+  nlohmann::json j;
+  j["preset"] = preset;
+  j["patch_size"] = patch_size ? nlohmann::json(*patch_size) : nlohmann::json(nullptr);
+  j["bounces"] = bounces;
+  j["auto_bounces"] = auto_bounces;
+  j["tolerance"] = tolerance;
+  j["rays"] = rays;
+  j["sky_level"] = sky_level;
+  j["transfer_level"] = transfer_level;
+  j["sample_points"] = sample_points;
+  j["sensor_rays"] = sensor_rays;
+  j["ground_level"] = ground_level;
+  j["seed"] = seed;
+  return j;
+}
+
+// ---------------------------------------------------------------------------------------
+// Reports and small utilities
+
+nlohmann::json scene_report(const Scene& scene, const PatchMesh& patches) {
+  std::vector<double> area(scene.materials.size(), 0.0);
+  std::vector<std::uint32_t> count(scene.materials.size(), 0);
+  double total = 0;
+  for (const Patch& p : patches.patches) {
+    area[p.material.value] += p.area;
+    ++count[p.material.value];
+    total += p.area;
+  }
+  nlohmann::json materials = nlohmann::json::object();
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const Material& mat = scene.materials[m];
+    materials[mat.name] = {{"editable", mat.editable},
+                           {"kind", to_string(mat.kind)},
+                           {"area_m2", area[m]},
+                           {"patches", count[m]},
+                           {"patch_size_m", scene.patch_size(MaterialId(static_cast<std::uint32_t>(m)))}};
+  }
+  nlohmann::json sensors = nlohmann::json::array();
+  for (const Sensor& s : scene.sensors) sensors.push_back(s.name);
+  return {{"scene", scene.scene_file.string()},
+          {"patches", patches.size()},
+          {"materials", materials},
+          {"area_m2", total},
+          {"dropped_triangles",
+           {{"total", scene.dropped.total()},
+            {"zero_area", scene.dropped.zero_area},
+            {"sliver", scene.dropped.sliver}}},
+          {"sensors", sensors},
+          {"point_lights", scene.lights.size()}};
+}
+
+std::uint64_t peak_memory_bytes() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmHWM:") {
+      std::uint64_t kb = 0;
+      status >> kb;
+      return kb * 1024;
+    }
+    std::getline(status, key);
+  }
+  return 0;
+}
+
+std::string scene_inputs_hash(const Scene& scene) {
+  // FNV-1a over the bytes of every input file, in a fixed order.
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  auto add_file = [&h](const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    for (std::istreambuf_iterator<char> it(in), end; it != end; ++it) {
+      h ^= static_cast<unsigned char>(*it);
+      h *= 0x100000001b3ull;
+    }
+  };
+  add_file(scene.scene_file);
+  add_file(scene.geometry_file);
+  std::filesystem::path mtl = scene.geometry_file;
+  mtl.replace_extension(".mtl");
+  if (std::filesystem::exists(mtl)) add_file(mtl);
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// The variables of a scene: ρ of every editable diffuse/emitter material that has patches,
+// τ of every editable glazing.
+struct VariableTable {
+  std::vector<Variable> variables;
+  std::vector<int> reflectance;    // per material, -1 if fixed
+  std::vector<int> transmittance;  // per material, -1 if fixed
+};
+
+VariableTable make_variables(const Scene& scene, const std::vector<std::uint32_t>& patch_count) {
+  VariableTable t;
+  t.reflectance.assign(scene.materials.size(), -1);
+  t.transmittance.assign(scene.materials.size(), -1);
+  for (std::uint32_t m = 0; m < scene.materials.size(); ++m) {
+    const Material& mat = scene.materials[m];
+    if (!mat.editable || patch_count[m] == 0) continue;
+    if (static_cast<int>(t.variables.size()) >= Monomial::kMaxVariables)
+      throw InputError(scene.scene_file.string() + ": more than " +
+                       std::to_string(Monomial::kMaxVariables) +
+                       " editable materials; mark some \"editable\": false");
+    if (mat.kind == MaterialKind::Glazing) {
+      t.transmittance[m] = static_cast<int>(t.variables.size());
+      t.variables.push_back({MaterialId(m), VariableKind::Transmittance});
+    } else {
+      t.reflectance[m] = static_cast<int>(t.variables.size());
+      t.variables.push_back({MaterialId(m), VariableKind::Reflectance});
+    }
+  }
+  return t;
+}
+
+// Glazing crossed → its monomial in the editable τ and the product of the fixed τ.
+struct GlazingFactor {
+  Monomial monomial;
+  double fixed = 1;
+  bool representable = true;  // false: beyond the degree limit (treated as blocked)
+};
+
+GlazingFactor glazing_factor(const GlazingSymbol& symbol, const Scene& scene,
+                             const VariableTable& vars) {
+  GlazingFactor f;
+  for (const GlazingCrossing& c : symbol.crossings()) {
+    const int v = vars.transmittance[c.material.value];
+    for (std::uint32_t k = 0; k < c.count; ++k) {
+      if (v >= 0) {
+        if (!f.monomial.times(v, &f.monomial)) f.representable = false;
+      } else {
+        f.fixed *= scene.materials[c.material.value].transmittance;
+      }
+    }
+  }
+  return f;
+}
+
+// Light ids before compaction: the transfer-level nodes, the ground, the emitters, the
+// point lights.
+struct LightLayout {
+  int transfer_level = 2;
+  std::uint32_t transfer_nodes = 0;
+  std::uint32_t ground = 0;
+  std::vector<int> emitter_of_material;  // -1 if not an emitter
+  std::vector<MaterialId> emitter_materials;
+  std::uint32_t first_point = 0;
+  std::uint32_t total = 0;
+
+  std::uint32_t sky(SkyNodeId transfer_node) const {
+    return transfer_node.value - SkyDome::first_id(transfer_level).value;
+  }
+  std::uint32_t emitter(MaterialId m) const {
+    return ground + 1 + static_cast<std::uint32_t>(emitter_of_material[m.value]);
+  }
+  LightVariable variable(std::uint32_t id) const {
+    if (id < transfer_nodes) return {LightKind::SkyNode, SkyDome::first_id(transfer_level).value + id};
+    if (id == ground) return {LightKind::Ground, 0};
+    if (id < first_point) return {LightKind::Emitter, emitter_materials[id - ground - 1].value};
+    return {LightKind::PointLight, id - first_point};
+  }
+};
+
+// Irradiance scales (lux) used only to compare terms of different lights when pruning: a
+// bright overcast sky, and a high sun.
+constexpr double kNominalSkyLx = 1e4;
+constexpr double kNominalSunLx = 1e5;
+
+std::vector<double> light_bounds(const LightLayout& layout, const SkyDome& dome,
+                                 const Scene& scene) {
+  std::vector<double> bound(layout.total);
+  for (std::uint32_t k = 0; k < layout.transfer_nodes; ++k) {
+    const double omega = dome.node(SkyNodeId(SkyDome::first_id(layout.transfer_level).value + k)).solid_angle;
+    // Radiance up to a few times the mean of a bright sky, plus the sun folded into the node.
+    bound[k] = 3 * kNominalSkyLx / kPi + kNominalSunLx / omega;
+  }
+  bound[layout.ground] = (kNominalSkyLx + kNominalSunLx) / kPi;
+  for (std::size_t e = 0; e < layout.emitter_materials.size(); ++e)
+    bound[layout.ground + 1 + e] = scene.materials[layout.emitter_materials[e].value].exitance.max_component();
+  for (std::size_t l = 0; l < scene.lights.size(); ++l)
+    bound[layout.first_point + l] =
+        scene.lights[l].flux_lm / (4 * kPi) * std::max(1.0, scene.lights[l].colour.max_component());
+  return bound;
+}
+
+std::array<double, 3> gray3(double v) { return {v, v, v}; }
+
+// Runs body(i) for i in [0, n) on threads, updating a progress line.
+void parallel_with_progress(std::size_t n, int threads, const std::string& stage,
+                            const std::string& unit, std::ostream* log,
+                            const std::function<void(std::size_t)>& body) {
+  Progress progress(stage, static_cast<std::int64_t>(n), unit, log);
+  std::mutex mutex;
+  std::size_t done = 0;
+  parallel_for(n, threads, 16, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) body(i);
+    std::lock_guard<std::mutex> lock(mutex);
+    done += end - begin;
+    progress.update(static_cast<std::int64_t>(done));
+  });
+  progress.finish();
+}
+
+nlohmann::json term_statistics(const ReceiverEquations& eq) {
+  std::vector<std::uint64_t> counts;
+  for (std::size_t i = 0; i < eq.size(); ++i)
+    counts.push_back(eq.term_offsets[eq.group(i, eq.bounce_groups)] - eq.term_offsets[eq.group(i, 0)]);
+  if (counts.empty()) return {{"min", 0}, {"median", 0}, {"max", 0}, {"total", 0}};
+  std::sort(counts.begin(), counts.end());
+  std::uint64_t total = 0;
+  for (auto c : counts) total += c;
+  return {{"min", counts.front()},
+          {"median", counts[counts.size() / 2]},
+          {"max", counts.back()},
+          {"total", total}};
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// The pipeline
+
+PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettings& settings,
+                                std::ostream* log) {
+  settings.validate();
+  nlohmann::json stages = nlohmann::json::object();
+  auto t0 = Clock::now();
+
+  Scene scene = input_scene;
+  if (settings.patch_size) scene.patches.size = *settings.patch_size;
+  const PatchMesh mesh = make_patches(scene);
+  stages["patches_s"] = seconds_since(t0);
+  if (log) *log << "patches: " << mesh.size() << "\n";
+
+  PrecomputeResult result;
+  Model& model = result.model;
+  result.report = scene_report(scene, mesh);
+
+  // --- materials and variables
+  std::vector<std::uint32_t> patch_count(scene.materials.size(), 0);
+  std::vector<double> material_area(scene.materials.size(), 0.0);
+  for (const Patch& p : mesh.patches) {
+    ++patch_count[p.material.value];
+    material_area[p.material.value] += p.area;
+  }
+  const VariableTable vars = make_variables(scene, patch_count);
+  for (std::uint32_t m = 0; m < scene.materials.size(); ++m) {
+    const Material& mat = scene.materials[m];
+    ModelMaterial mm;
+    mm.name = mat.name;
+    mm.kind = mat.kind;
+    mm.editable = mat.editable;
+    mm.reflectance = mat.reflectance;
+    mm.transmittance = mat.transmittance;
+    mm.exitance = mat.exitance;
+    mm.reflectance_variable = vars.reflectance[m];
+    mm.transmittance_variable = vars.transmittance[m];
+    mm.area_m2 = material_area[m];
+    mm.patch_count = patch_count[m];
+    model.materials.push_back(mm);
+  }
+  model.site = scene.site;
+  model.ground_reflectance = scene.ground_reflectance;
+  model.vertices = mesh.vertices;
+  for (const Patch& p : mesh.patches) {
+    model.patch_vertices.push_back({p.vertices[0].value, p.vertices[1].value, p.vertices[2].value});
+    model.patch_material.push_back(p.material.value);
+    model.patch_area.push_back(p.area);
+    model.patch_normal.push_back(p.normal);
+    model.patch_centroid.push_back(p.centroid);
+  }
+  for (const PointLight& l : scene.lights) {
+    const double lum = l.colour.luminance();
+    model.point_lights.push_back({l.name, l.position, l.flux_lm, lum > 0 ? l.colour / lum : Rgb(1, 1, 1)});
+  }
+  for (const Sensor& s : scene.sensors) model.sensors.push_back({s.name, s.position, s.normal});
+  model.scene_file = scene.scene_file.string();
+  model.scene_hash = scene_inputs_hash(scene);
+  model.settings_json = settings.to_json().dump();
+
+  // --- lights
+  const SkyDome dome(settings.sky_level);
+  LightLayout layout;
+  layout.transfer_level = settings.transfer_level;
+  layout.transfer_nodes = SkyDome::level_size(settings.transfer_level);
+  layout.ground = layout.transfer_nodes;
+  layout.emitter_of_material.assign(scene.materials.size(), -1);
+  for (std::uint32_t m = 0; m < scene.materials.size(); ++m) {
+    if (scene.materials[m].kind == MaterialKind::Emitter && patch_count[m] > 0) {
+      layout.emitter_of_material[m] = static_cast<int>(layout.emitter_materials.size());
+      layout.emitter_materials.push_back(MaterialId(m));
+    }
+  }
+  layout.first_point = layout.ground + 1 + static_cast<std::uint32_t>(layout.emitter_materials.size());
+  layout.total = layout.first_point + static_cast<std::uint32_t>(scene.lights.size());
+
+  // --- rays
+  t0 = Clock::now();
+  const RayDevice device;
+  const RayScene rays(device, mesh, [&](MaterialId m) {
+    return scene.materials[m.value].kind == MaterialKind::Glazing;
+  });
+  std::vector<PointLightSource> point_sources;
+  for (const PointLight& l : scene.lights) point_sources.push_back({l.position});
+  DirectLightSettings direct_settings;
+  direct_settings.ground_level = settings.ground_level;
+  direct_settings.seed = settings.seed;
+  const DirectLight direct(rays, mesh, dome, point_sources, [&](PatchId p) {
+    const MaterialId m = mesh[p].material;
+    return scene.materials[m.value].kind == MaterialKind::Emitter ? m : MaterialId::invalid();
+  }, direct_settings);
+  stages["ray_scene_s"] = seconds_since(t0);
+
+  const std::size_t n_patches = mesh.size();
+  const std::size_t n_sensors = scene.sensors.size();
+  auto is_glazing = [&](std::size_t i) {
+    return scene.materials[mesh.patches[i].material.value].kind == MaterialKind::Glazing;
+  };
+
+  t0 = Clock::now();
+  std::vector<ReceiverDirectLight> patch_direct(n_patches), sensor_direct(n_sensors);
+  parallel_with_progress(n_patches + n_sensors, settings.threads, "direct light", "receivers", log,
+                         [&](std::size_t r) {
+    if (r < n_patches) {
+      if (is_glazing(r)) return;
+      patch_direct[r] = direct.compute(patch_receiver(mesh, PatchId(static_cast<std::uint32_t>(r)),
+                                                      settings.sample_points), r);
+    } else {
+      const Sensor& s = scene.sensors[r - n_patches];
+      Receiver receiver{{s.position}, s.normal, settings.sensor_rays};
+      sensor_direct[r - n_patches] = direct.compute(receiver, (1ull << 40) + (r - n_patches));
+    }
+  });
+  stages["direct_light_s"] = seconds_since(t0);
+
+  t0 = Clock::now();
+  FormFactorOptions ff_options;
+  ff_options.rays_per_patch = settings.rays;
+  ff_options.seed = settings.seed;
+  ff_options.threads = settings.threads;
+  std::vector<FormFactorRow> patch_rows(n_patches), sensor_rows(n_sensors);
+  parallel_with_progress(n_patches + n_sensors, settings.threads, "form factors", "receivers", log,
+                         [&](std::size_t r) {
+    if (r < n_patches) {
+      if (is_glazing(r)) return;
+      patch_rows[r] = form_factor_row(rays, mesh, PatchId(static_cast<std::uint32_t>(r)),
+                                      settings.rays, settings.seed);
+    } else {
+      const Sensor& s = scene.sensors[r - n_patches];
+      sensor_rows[r - n_patches] = form_factor_row_from_point(
+          rays, s.position, s.normal, settings.rays, settings.seed ^ ((1ull << 40) + (r - n_patches)));
+    }
+  });
+  stages["form_factors_s"] = seconds_since(t0);
+
+  // --- bounce 0 in transfer variables, transport rows
+  t0 = Clock::now();
+  ExchangeInput ex;
+  ex.patch_direct.resize(n_patches);
+  ex.sensor_direct.resize(n_sensors);
+  ex.patch_rows.resize(n_patches);
+  ex.sensor_rows.resize(n_sensors);
+  ex.patch_area = model.patch_area;
+  ex.light_bound = light_bounds(layout, dome, scene);
+  for (std::size_t i = 0; i < n_patches; ++i) {
+    const std::uint32_t m = mesh.patches[i].material.value;
+    Reflector r;
+    if (scene.materials[m].kind != MaterialKind::Glazing) {
+      r.variable = vars.reflectance[m];
+      r.fixed = r.variable >= 0 ? Rgb() : scene.materials[m].reflectance;
+    }
+    ex.reflectors.push_back(r);
+  }
+  const std::vector<Vec3>& g1 = direct.geometric_moments();
+  std::uint64_t unrepresentable = 0;
+
+  auto bounce0 = [&](const ReceiverDirectLight& d, const Vec3& normal) {
+    SymbolicSum sum;
+    for (const SkyVisibility& v : d.sky) {
+      const GlazingFactor f = glazing_factor(v.glazing, scene, vars);
+      if (!f.representable) { ++unrepresentable; continue; }
+      const double w = v.fraction * f.fixed;
+      const SkyNode& node = dome.node(v.node);
+      if (node.level >= settings.transfer_level) {
+        SkyNodeId t = v.node;
+        while (dome.node(t).level > settings.transfer_level) t = dome.parent(t);
+        sum.push_back({layout.sky(t), f.monomial, gray3(w * std::max(0.0, glm::dot(normal, g1[v.node.value])))});
+      } else {
+        // A fully visible coarse node: spread over its transfer-level descendants.
+        std::vector<SkyNodeId> stack{v.node};
+        while (!stack.empty()) {
+          const SkyNodeId n = stack.back();
+          stack.pop_back();
+          if (dome.node(n).level == settings.transfer_level) {
+            sum.push_back({layout.sky(n), f.monomial, gray3(w * std::max(0.0, glm::dot(normal, g1[n.value])))});
+          } else {
+            for (SkyNodeId c : dome.children(n)) stack.push_back(c);
+          }
+        }
+      }
+    }
+    for (const DirectTerm& t : d.terms) {
+      const GlazingFactor f = glazing_factor(t.glazing, scene, vars);
+      if (!f.representable) { ++unrepresentable; continue; }
+      std::uint32_t light = 0;
+      switch (t.source) {
+        case DirectTerm::Source::Ground: light = layout.ground; break;
+        case DirectTerm::Source::Emitter: light = layout.emitter(MaterialId(t.index)); break;
+        case DirectTerm::Source::PointLight: light = layout.first_point + t.index; break;
+      }
+      sum.push_back({light, f.monomial, gray3(t.coefficient * f.fixed)});
+    }
+    canonicalize(&sum);
+    return sum;
+  };
+  auto transfer_row = [&](const FormFactorRow& row) {
+    TransferRow out;
+    for (const FormFactorEntry& e : row.entries) {
+      const GlazingFactor f = glazing_factor(e.glazing, scene, vars);
+      if (!f.representable) { ++unrepresentable; continue; }
+      out.push_back({e.patch.value, f.monomial, gray3(e.value * f.fixed)});
+    }
+    std::sort(out.begin(), out.end(), [](const TransferEntry& a, const TransferEntry& b) {
+      return a.source != b.source ? a.source < b.source : a.glazing < b.glazing;
+    });
+    return out;
+  };
+  for (std::size_t i = 0; i < n_patches; ++i) {
+    ex.patch_direct[i] = bounce0(patch_direct[i], mesh.patches[i].normal);
+    ex.patch_rows[i] = transfer_row(patch_rows[i]);
+  }
+  for (std::size_t s = 0; s < n_sensors; ++s) {
+    ex.sensor_direct[s] = bounce0(sensor_direct[s], scene.sensors[s].normal);
+    ex.sensor_rows[s] = transfer_row(sensor_rows[s]);
+  }
+  stages["bounce0_s"] = seconds_since(t0);
+
+  // --- the exchange
+  t0 = Clock::now();
+  ExchangeSettings exchange_settings;
+  exchange_settings.max_bounces = settings.auto_bounces && settings.bounces == 0 ? Monomial::kMaxDegree : settings.bounces;
+  exchange_settings.auto_depth = settings.auto_bounces;
+  exchange_settings.tolerance = settings.tolerance;
+  exchange_settings.threads = settings.threads;
+  const ExchangeResult exchanged = run_exchange(ex, exchange_settings, log);
+  stages["exchange_s"] = seconds_since(t0);
+
+  // --- number monomials and lights, assemble the equations
+  t0 = Clock::now();
+  std::map<std::pair<int, std::uint64_t>, std::uint32_t> monomial_ids;  // (degree, key)
+  std::vector<bool> light_used(layout.total, false);
+  auto note_monomial = [&](Monomial m) { monomial_ids.emplace(std::make_pair(m.degree(), m.key()), 0); };
+  note_monomial(Monomial());
+  auto is_sky_light = [&](std::uint32_t light) { return light < layout.transfer_nodes; };
+  auto note_receivers = [&](const std::vector<ReceiverDirectLight>& d,
+                            const std::vector<std::vector<SymbolicSum>>& bounces,
+                            const std::vector<TransferRow>& rows) {
+    for (const ReceiverDirectLight& r : d)
+      for (const SkyVisibility& v : r.sky) note_monomial(glazing_factor(v.glazing, scene, vars).monomial);
+    for (const auto& b : bounces)
+      for (std::size_t k = 0; k < b.size(); ++k)
+        for (const SymbolicTerm& t : b[k]) {
+          if (k == 0 && is_sky_light(t.light)) continue;  // direct sky is the tree
+          note_monomial(t.monomial);
+          light_used[t.light] = true;
+        }
+    for (const TransferRow& row : rows)
+      for (const TransferEntry& e : row) note_monomial(e.glazing);
+  };
+  note_receivers(patch_direct, exchanged.patches, ex.patch_rows);
+  note_receivers(sensor_direct, exchanged.sensors, ex.sensor_rows);
+
+  Equations& eq = model.equations;
+  eq.sky_leaf_level = settings.sky_level;
+  eq.transfer_level = settings.transfer_level;
+  eq.variables = vars.variables;
+  std::unordered_map<std::uint64_t, std::uint32_t> monomial_index;
+  for (auto& [key, id] : monomial_ids) {
+    id = static_cast<std::uint32_t>(eq.monomials.size());
+    monomial_index[key.second] = id;
+    eq.monomials.push_back(Monomial::from_key(key.second));
+  }
+  std::vector<std::uint32_t> light_index(layout.total, 0);
+  for (std::uint32_t l = 0; l < layout.total; ++l) {
+    if (!light_used[l]) continue;
+    light_index[l] = static_cast<std::uint32_t>(eq.lights.size());
+    eq.lights.push_back(layout.variable(l));
+  }
+
+  const int groups = exchanged.stats.bounces + 1;
+  auto assemble = [&](const std::vector<ReceiverDirectLight>& d,
+                      const std::vector<std::vector<SymbolicSum>>& bounces,
+                      const std::vector<TransferRow>& rows, ReceiverEquations* out,
+                      TransportRows* transport) {
+    out->bounce_groups = groups;
+    out->sky_offsets = {0};
+    out->term_offsets = {0};
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      for (const SkyVisibility& v : d[i].sky) {
+        const GlazingFactor f = glazing_factor(v.glazing, scene, vars);
+        if (!f.representable) continue;
+        out->sky_entries.push_back({v.node, monomial_index.at(f.monomial.key()),
+                                    static_cast<float>(v.fraction * f.fixed)});
+      }
+      out->sky_offsets.push_back(out->sky_entries.size());
+      for (int k = 0; k < groups; ++k) {
+        for (const SymbolicTerm& t : bounces[i][k]) {
+          if (k == 0 && is_sky_light(t.light)) continue;
+          out->terms.push_back({light_index[t.light], monomial_index.at(t.monomial.key()),
+                                {static_cast<float>(t.coefficient[0]),
+                                 static_cast<float>(t.coefficient[1]),
+                                 static_cast<float>(t.coefficient[2])}});
+        }
+        out->term_offsets.push_back(out->terms.size());
+      }
+      for (const TransferEntry& e : rows[i])
+        transport->entries.push_back({e.source, monomial_index.at(e.glazing.key()),
+                                      {static_cast<float>(e.factor[0]), static_cast<float>(e.factor[1]),
+                                       static_cast<float>(e.factor[2])}});
+      transport->offsets.push_back(transport->entries.size());
+    }
+  };
+  assemble(patch_direct, exchanged.patches, ex.patch_rows, &eq.patches, &model.patch_transport);
+  assemble(sensor_direct, exchanged.sensors, ex.sensor_rows, &eq.sensors, &model.sensor_transport);
+  stages["assemble_s"] = seconds_since(t0);
+
+  // --- the report
+  const FormFactorSummary ff = summarize(patch_rows);
+  std::uint64_t direct_rays = 0;
+  for (const auto& d : patch_direct) direct_rays += d.rays;
+  for (const auto& d : sensor_direct) direct_rays += d.rays;
+  std::uint32_t sky_lights = 0;
+  for (const LightVariable& l : eq.lights) sky_lights += l.kind == LightKind::SkyNode ? 1 : 0;
+  nlohmann::json variables = nlohmann::json::array();
+  for (const Variable& v : eq.variables)
+    variables.push_back({{"material", scene.materials[v.material.value].name},
+                         {"kind", v.kind == VariableKind::Reflectance ? "reflectance" : "transmittance"}});
+  nlohmann::json& report = result.report;
+  report["settings"] = settings.to_json();
+  report["variables"] = variables;
+  report["monomials"] = eq.monomials.size();
+  report["lights"] = {{"total", eq.lights.size()},
+                      {"sky_nodes", sky_lights},
+                      {"sky_nodes_possible", layout.transfer_nodes},
+                      {"emitters", layout.emitter_materials.size()},
+                      {"point_lights", scene.lights.size()}};
+  report["terms_per_patch"] = term_statistics(eq.patches);
+  report["terms_per_sensor"] = term_statistics(eq.sensors);
+  report["sky_entries"] = eq.patches.sky_entries.size() + eq.sensors.sky_entries.size();
+  report["bounces"] = exchanged.stats.bounces;
+  report["bounce_energy"] = exchanged.stats.bounce_energy;
+  report["pruned_energy_fraction"] = exchanged.stats.pruned_fraction;
+  report["terms_pruned"] = exchanged.stats.terms_pruned;
+  report["terms_over_degree_limit"] = exchanged.stats.terms_over_degree + unrepresentable;
+  report["rays"] = {{"direct", direct_rays},
+                    {"form_factor", ff.rays},
+                    {"back_hits", ff.back_hits},
+                    {"patches_with_back_hits", ff.patches_with_back_hits}};
+  report["stage_seconds"] = stages;
+  report["peak_memory_bytes"] = peak_memory_bytes();
+  model.report_json = report.dump(2);
+  return result;
+}
+
+}  // namespace ca

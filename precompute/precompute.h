@@ -1,0 +1,59 @@
+// The precompute pipeline: scene → patches → rays (direct light, form factors) → symbolic
+// exchange → Model (design §2), with progress and the report of what was modelled (§6).
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "common/model.h"
+#include "common/patches.h"
+#include "common/scene.h"
+
+namespace ca {
+
+// The knobs of design §4. A preset fills them; individual flags override.
+struct PrecomputeSettings {
+  std::string preset = "default";
+  std::optional<double> patch_size;  // m; overrides the scene's global size
+  int bounces = 4;                   // D; 0 with auto_bounces: as deep as the tolerance needs
+  bool auto_bounces = false;
+  double tolerance = 1e-4;           // relative term tolerance
+  int rays = 256;                    // form-factor rays per patch
+  int sky_level = 6;                 // dome leaf level (6: ≈1°, 16,384 leaves)
+  int transfer_level = 2;            // dome level of the indirect sky variables
+  int sample_points = 4;             // points per patch for direct light (1, 4, 16)
+  int sensor_rays = 4;               // rays per sky leaf for a sensor
+  int ground_level = 4;              // dome level for the ground's visibility
+  int threads = 0;                   // 0: all hardware threads
+  std::uint64_t seed = 0x5eed;
+
+  // Throws InputError for an unknown preset name.
+  static PrecomputeSettings preset_named(const std::string& name);
+  // Throws InputError naming the flag for values out of range.
+  void validate() const;
+  nlohmann::json to_json() const;
+};
+
+// What a scene and its patches are, before any light is computed (the --dry-run report).
+nlohmann::json scene_report(const Scene& scene, const PatchMesh& patches);
+
+struct PrecomputeResult {
+  Model model;
+  nlohmann::json report;  // scene_report plus the light, term and time keys
+};
+
+// Runs everything. `log` (may be null) gets progress lines and stage summaries.
+PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
+                                std::ostream* log);
+
+// Peak resident memory of this process so far, bytes (VmHWM); 0 where unknown.
+std::uint64_t peak_memory_bytes();
+
+// A stable 64-bit hash (hex) of the scene file and the model files it names.
+std::string scene_inputs_hash(const Scene& scene);
+
+}  // namespace ca

@@ -1,0 +1,93 @@
+// Symbolic light exchange (design §3): the irradiance of every receiver expanded bounce by
+// bounce into terms (light variable, monomial, coefficient), merged after every bounce and
+// pruned against a tolerance.
+//
+//   H_i^(d+1) = Σ_j F_ij · τ(path) · ρ_j · H_j^(d)
+//
+// ρ_j is a variable (the monomial gains a factor) when j's material is editable, and a
+// number folded into the per-channel coefficient when it is fixed. Each receiver's sum is
+// formed in a fixed order (its form-factor row in target order, the source's terms in key
+// order) into a scratch table, then sorted: the result does not depend on threads or ranks.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <vector>
+
+#include "common/equations.h"
+#include "common/types.h"
+
+namespace ca {
+
+// One term while the exchange runs; double coefficients per channel.
+struct SymbolicTerm {
+  std::uint32_t light = 0;
+  Monomial monomial;
+  std::array<double, 3> coefficient{};
+};
+
+// A receiver's terms of one bounce: sorted by (light, monomial), keys unique.
+using SymbolicSum = std::vector<SymbolicTerm>;
+
+// Sorts by key and sums terms with equal keys (in their incoming order).
+void canonicalize(SymbolicSum* sum);
+
+// One entry of a receiver's transport row: the fraction of its hemisphere that reaches
+// patch `source`, the editable glazing crossed on the way as a monomial, and any fixed
+// glazing transmittance already multiplied into `factor` (per channel).
+struct TransferEntry {
+  std::uint32_t source = 0;  // PatchId value
+  Monomial glazing;
+  std::array<double, 3> factor{};
+};
+using TransferRow = std::vector<TransferEntry>;  // sorted by (source, glazing)
+
+// How a patch reflects what reaches it: an editable variable or a fixed reflectance. Glazing
+// patches do not reflect (rays pass through them) and have fixed = 0.
+struct Reflector {
+  int variable = -1;  // index into the variables, or -1 for fixed
+  Rgb fixed;
+};
+
+struct ExchangeSettings {
+  int max_bounces = 4;     // D: bounces 1..D are formed
+  bool auto_depth = false; // stop earlier once the energy of a bounce is below the tolerance
+  double tolerance = 1e-4; // relative, see prune()
+  int threads = 0;         // 0: all hardware threads
+};
+
+struct ExchangeStats {
+  int bounces = 0;                   // bounces actually formed
+  double pruned_fraction = 0;        // area-weighted bound of pruned energy / total bound
+  std::vector<double> bounce_energy; // per bounce d = 0..D: area-weighted bound, relative to d = 0
+  std::uint64_t terms_kept = 0;
+  std::uint64_t terms_pruned = 0;
+  std::uint64_t terms_over_degree = 0;  // dropped because the monomial degree cap was reached
+};
+
+// The result: for every receiver, its terms per bounce d = 0..D (d = 0 is the direct input).
+struct ExchangeResult {
+  std::vector<std::vector<SymbolicSum>> patches;  // [patch][bounce]
+  std::vector<std::vector<SymbolicSum>> sensors;  // [sensor][bounce]
+  ExchangeStats stats;
+};
+
+struct ExchangeInput {
+  std::vector<SymbolicSum> patch_direct;   // bounce 0 per patch, in transfer light variables
+  std::vector<SymbolicSum> sensor_direct;  // bounce 0 per sensor
+  std::vector<TransferRow> patch_rows;
+  std::vector<TransferRow> sensor_rows;
+  std::vector<Reflector> reflectors;  // per patch
+  std::vector<double> patch_area;     // m², weights the energy measures
+  std::vector<double> light_bound;    // per light variable: the largest value it can take
+};
+
+// Largest value a term can contribute: all variables at 1, its light at its bound.
+double max_contribution(const SymbolicTerm& term, const std::vector<double>& light_bound);
+
+// Runs bounces 1..D. `progress` (may be null) gets one line per bounce.
+ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
+                            std::ostream* progress);
+
+}  // namespace ca

@@ -1,0 +1,83 @@
+#include "common/json_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <string>
+
+#include "common/json_locator.h"
+
+namespace ca {
+namespace {
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(JsonLocator, MapsPointersToLinesOfKeysAndElements) {
+  const std::string text =
+      "{\n"
+      "  \"a\": {\"b\": [1,\n"
+      "     2, {\"c/d\": \"x\\\"{[,y\"}]},\n"
+      "  \"e~\": true\n"
+      "}\n";
+  const JsonDocument doc("t.json", text);
+  const JsonLocator& loc = doc.locator();
+  EXPECT_EQ(loc.line(""), 1);
+  EXPECT_EQ(loc.line("/a"), 2);
+  EXPECT_EQ(loc.line("/a/b/0"), 2);
+  EXPECT_EQ(loc.line("/a/b/1"), 3);
+  EXPECT_EQ(loc.line("/a/b/2/c~1d"), 3);
+  EXPECT_EQ(loc.line("/e~0"), 4);
+  EXPECT_EQ(loc.line("/nothing"), 0);
+  EXPECT_EQ(loc.line_or_parent("/a/b/7"), 2);
+}
+
+TEST(JsonLocator, TextPositionIsOneBased) {
+  const TextPosition p = text_position("ab\ncd", 4);
+  EXPECT_EQ(p.line, 2);
+  EXPECT_EQ(p.column, 2);
+}
+
+TEST(JsonDocument, MalformedJsonGivesLineAndColumn) {
+  const std::string m = message_of([] { JsonDocument("s.json", "{\n  \"a\": tru,\n}"); });
+  EXPECT_NE(m.find("s.json:2: malformed JSON at column 11"), std::string::npos) << m;
+}
+
+TEST(JsonDocument, DuplicateKeyIsAnError) {
+  const std::string m = message_of([] { JsonDocument("s.json", "{\"a\": 1,\n \"a\": 2}"); });
+  EXPECT_NE(m.find("s.json:2: field \"a\" appears twice (first at line 1)"), std::string::npos)
+      << m;
+}
+
+TEST(JsonDocument, NumberOverflowNamesItsLine) {
+  const std::string m = message_of([] { JsonDocument("s.json", "{\n\"a\":\n 1e999}"); });
+  EXPECT_NE(m.find("s.json:3: malformed JSON"), std::string::npos) << m;
+}
+
+TEST(JsonNode, WrongTypeSaysWhatWasExpectedAndFound) {
+  const JsonDocument doc("s.json", "{\n\"scale\": \"1.0\"}");
+  const std::string m = message_of([&] { (void)doc.root().required("scale").number(); });
+  EXPECT_EQ(m, "s.json:2: \"scale\" must be a number, got a string");
+}
+
+TEST(JsonNode, UnknownFieldSuggestsTheNearestKnownOne) {
+  const JsonDocument doc("s.json", "{\"up\": \"y\",\n\"scael\": 2}");
+  const std::string m = message_of([&] { doc.root().expect_fields({"up", "scale"}, "the scene"); });
+  EXPECT_NE(m.find("s.json:2: unknown field \"scael\" in the scene (did you mean \"scale\"?)"),
+            std::string::npos)
+      << m;
+}
+
+TEST(DidYouMean, IgnoresFarNames) {
+  EXPECT_EQ(did_you_mean("colour", {"hex", "rgb", "lab"}), "");
+  EXPECT_EQ(did_you_mean("Wall", {"wall", "floor"}), " (did you mean \"wall\"?)");
+}
+
+}  // namespace
+}  // namespace ca
