@@ -17,6 +17,7 @@ add_library(ca_common STATIC
   evaluator.cpp
   eval_request.cpp
   csv_output.cpp
+  compare.cpp
   cie_sky.cpp
   sky_dome.cpp
   region_mesher.cpp

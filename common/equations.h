@@ -113,6 +113,12 @@ struct ReceiverEquations {
 struct Equations {
   int sky_leaf_level = 6;
   int transfer_level = 2;
+  // Bounces 1..exact_bounces are not stored as terms but evaluated exactly from the
+  // transport rows, S_d,i = Σ_j F_ij · μ(τ) · ρ_j · H_j^(d−1), starting from every patch's
+  // direct irradiance H^(0) (sky tree, sun, bounce-0 terms); their stored groups are empty.
+  // Sunlit spots and sharp shadows then reflect exactly; the transfer-level approximation
+  // of the sky and the sun starts at bounce exact_bounces + 1, where light is smooth.
+  int exact_bounces = 0;
   std::vector<Variable> variables;
   std::vector<Monomial> monomials;  // index 0 is the empty monomial (value 1)
   std::vector<LightVariable> lights;

@@ -127,6 +127,46 @@ Rgb direct_sky_and_sun(const ReceiverEquations& eq, std::size_t i, const Vec3& n
 namespace {
 
 Rgb sum_terms(const ReceiverEquations& eq, std::size_t i, int d, const LightState& light,
+              const std::vector<Rgb>& mono);
+
+}  // namespace
+
+std::vector<Rgb> direct_irradiance(const ReceiverEquations& eq, const std::vector<Vec3>& normals,
+                                   const LightState& light, const std::vector<Rgb>& mono) {
+  CA_CHECK_EQ(normals.size(), eq.size());
+  std::vector<Rgb> h(eq.size());
+  for (std::size_t i = 0; i < eq.size(); ++i)
+    h[i] = direct_sky_and_sun(eq, i, normals[i], light, mono) + sum_terms(eq, i, 0, light, mono);
+  return h;
+}
+
+Rgb transport_gather(const TransportRows& rows, std::size_t i, const std::vector<Rgb>& reflected,
+                     const std::vector<Rgb>& mono) {
+  double s[3] = {0, 0, 0};
+  for (std::uint64_t k = rows.offsets[i]; k < rows.offsets[i + 1]; ++k) {
+    const TransportEntry& e = rows.entries[k];
+    const Rgb& b = reflected[e.target];
+    const Rgb& m = mono[e.glazing];
+    s[0] += static_cast<double>(e.factor[0]) * m.r * b.r;
+    s[1] += static_cast<double>(e.factor[1]) * m.g * b.g;
+    s[2] += static_cast<double>(e.factor[2]) * m.b * b.b;
+  }
+  return {s[0], s[1], s[2]};
+}
+
+std::vector<Rgb> reflected_light(const Model& model, const MaterialState& materials,
+                                 const std::vector<Rgb>& irradiance) {
+  std::vector<Rgb> out(model.patch_count());
+  for (std::size_t i = 0; i < model.patch_count(); ++i) {
+    const std::uint32_t m = model.patch_material[i];
+    if (model.materials[m].kind != MaterialKind::Glazing) out[i] = materials.reflectance[m] * irradiance[i];
+  }
+  return out;
+}
+
+namespace {
+
+Rgb sum_terms(const ReceiverEquations& eq, std::size_t i, int d, const LightState& light,
               const std::vector<Rgb>& mono) {
   double s[3] = {0, 0, 0};
   for (std::uint64_t k = eq.terms_begin(i, d); k < eq.terms_end(i, d); ++k) {
@@ -140,36 +180,75 @@ Rgb sum_terms(const ReceiverEquations& eq, std::size_t i, int d, const LightStat
   return {s[0], s[1], s[2]};
 }
 
-// Geometric closure of the bounce series per channel: B ≈ ΣS + S_D · r / (1 − r),
-// r = clamp(S_D / S_{D−1}, 0, r_max).
-double tail(double last, double before, double max_ratio) {
-  if (!(before > 0) || !(last > 0)) return 0;
-  const double r = std::clamp(last / before, 0.0, max_ratio);
-  return last * r / (1 - r);
+// Partial sums of one receiver set: per receiver the whole sum so far and its last two
+// bounces, which the tail closure needs.
+struct PartialSums {
+  std::vector<Rgb> total;   // direct + bounces 1..D
+  std::vector<Rgb> last;    // S_D
+  std::vector<Rgb> before;  // S_{D−1}
+};
+
+// `exact[d − 1]`: S_d per receiver for the bounces evaluated from the transport rows.
+PartialSums evaluate_receivers(const ReceiverEquations& eq, const std::vector<Rgb>& direct,
+                               const std::vector<std::vector<Rgb>>& exact,
+                               const LightState& light, const std::vector<Rgb>& mono) {
+  const std::size_t n = eq.size();
+  CA_CHECK_EQ(direct.size(), n);
+  PartialSums out;
+  out.total.resize(n);
+  out.last.resize(n);
+  out.before.resize(n);
+  const int groups = eq.bounce_groups;
+  for (std::size_t i = 0; i < n; ++i) {
+    Rgb total = direct[i];
+    for (int d = 1; d < groups; ++d) {
+      const Rgb s = d <= static_cast<int>(exact.size()) ? exact[static_cast<std::size_t>(d - 1)][i]
+                                                        : sum_terms(eq, i, d, light, mono);
+      total += s;
+      if (d == groups - 1) out.last[i] = s;
+      if (d == groups - 2) out.before[i] = s;
+    }
+    out.total[i] = total;
+  }
+  return out;
 }
 
-std::vector<Rgb> evaluate_receivers(const ReceiverEquations& eq,
-                                    const std::vector<Vec3>& normals, const LightState& light,
-                                    const std::vector<Rgb>& mono,
-                                    const EvaluationOptions& options) {
-  const std::size_t n = eq.size();
-  CA_CHECK_EQ(normals.size(), n);
-  std::vector<Rgb> irradiance(n);
-  const int groups = eq.bounce_groups;
-  std::vector<Rgb> partial(static_cast<std::size_t>(groups));
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int d = 0; d < groups; ++d) partial[d] = sum_terms(eq, i, d, light, mono);
-    partial[0] += direct_sky_and_sun(eq, i, normals[i], light, mono);
-    Rgb total;
-    for (const Rgb& p : partial) total += p;
-    if (options.tail_closure && groups >= 2) {
-      const Rgb& last = partial[groups - 1];
-      const Rgb& before = partial[groups - 2];
-      for (int c = 0; c < 3; ++c) total[c] += tail(last[c], before[c], options.max_ratio);
+// The decay per bounce of the light that is still travelling after the last bounce (design
+// §3, "tail"), per channel: the ratio of the light the patches reflect in bounce D to that
+// of bounce D−1, over the whole scene (area-weighted). A per-patch ratio S_D/S_{D−1} is no
+// good: it swings far above the decay wherever a patch's bounces alternate (a floor lit by
+// the sun and a ceiling lit by the floor take turns) or while light is still spreading from
+// the window into the room. No series of reflections decays slower than the largest
+// reflectance present, which caps it.
+Rgb scene_decay(const Model& model, const MaterialState& materials, const PartialSums& p,
+                double max_ratio) {
+  double last[3] = {0, 0, 0}, before[3] = {0, 0, 0};
+  Rgb cap;
+  for (std::size_t i = 0; i < model.patch_count(); ++i) {
+    const std::uint32_t m = model.patch_material[i];
+    if (model.materials[m].kind == MaterialKind::Glazing) continue;
+    const Rgb& rho = materials.reflectance[m];
+    for (int c = 0; c < 3; ++c) {
+      last[c] += model.patch_area[i] * rho[c] * p.last[i][c];
+      before[c] += model.patch_area[i] * rho[c] * p.before[i][c];
+      cap[c] = std::max(cap[c], rho[c]);
     }
-    irradiance[i] = total;
   }
-  return irradiance;
+  Rgb decay;
+  for (int c = 0; c < 3; ++c)
+    decay[c] = before[c] > 0 ? std::clamp(last[c] / before[c], 0.0, std::min(cap[c], max_ratio)) : 0.0;
+  return decay;
+}
+
+// Adds the tail to every receiver: the sum of the last two bounces decays by λ² every two
+// bounces, so the rest is (S_D + S_{D−1})·λ²/(1 − λ²). Exact for a geometric series and for
+// an alternating one (eigenvalues ±λ), and it keeps a closed furnace exact: B = E/(1 − ρ).
+void add_tail(PartialSums* p, const Rgb& decay) {
+  for (std::size_t i = 0; i < p->total.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double q = decay[c] * decay[c];
+      p->total[i][c] += (p->last[i][c] + p->before[i][c]) * q / (1 - q);
+    }
 }
 
 }  // namespace
@@ -178,13 +257,53 @@ Evaluation evaluate(const Model& model, const MaterialState& materials, const Li
                     const EvaluationOptions& options) {
   CA_CHECK_EQ(light.light_values.size(), model.equations.lights.size());
   const std::vector<Rgb> mono = monomial_values(model, materials);
-  Evaluation out;
-  out.patch_irradiance =
-      evaluate_receivers(model.equations.patches, model.patch_normal, light, mono, options);
   std::vector<Vec3> sensor_normals;
   for (const ModelSensor& s : model.sensors) sensor_normals.push_back(s.normal);
-  out.sensor_irradiance =
-      evaluate_receivers(model.equations.sensors, sensor_normals, light, mono, options);
+  const Equations& eq = model.equations;
+  const std::vector<Rgb> patch_direct = direct_irradiance(eq.patches, model.patch_normal, light, mono);
+  const std::vector<Rgb> sensor_direct = direct_irradiance(eq.sensors, sensor_normals, light, mono);
+  // The exact bounces: sweeps over the transport rows, each from the previous bounce.
+  std::vector<std::vector<Rgb>> patch_exact, sensor_exact;
+  if (eq.exact_bounces > 0) {
+    CA_CHECK_EQ(model.patch_transport.offsets.size(), model.patch_count() + 1);
+    CA_CHECK_EQ(model.sensor_transport.offsets.size(), model.sensors.size() + 1);
+  }
+  const std::vector<Rgb>* previous = &patch_direct;
+  for (int d = 1; d <= eq.exact_bounces; ++d) {
+    const std::vector<Rgb> reflected = reflected_light(model, materials, *previous);
+    std::vector<Rgb> p(model.patch_count()), s(model.sensors.size());
+    for (std::size_t i = 0; i < p.size(); ++i) p[i] = transport_gather(model.patch_transport, i, reflected, mono);
+    for (std::size_t k = 0; k < s.size(); ++k) s[k] = transport_gather(model.sensor_transport, k, reflected, mono);
+    patch_exact.push_back(std::move(p));
+    sensor_exact.push_back(std::move(s));
+    previous = &patch_exact.back();
+  }
+  PartialSums patches = evaluate_receivers(eq.patches, patch_direct, patch_exact, light, mono);
+  PartialSums sensors = evaluate_receivers(eq.sensors, sensor_direct, sensor_exact, light, mono);
+  if (options.tail_closure && model.equations.patches.bounce_groups >= 2) {
+    // With transport rows, bounce D + 1 is one more exact sweep from bounce D: the tail
+    // then starts from light that is already where the next reflection puts it.
+    if (model.patch_transport.offsets.size() == model.patch_count() + 1 &&
+        model.sensor_transport.offsets.size() == model.sensors.size() + 1) {
+      const std::vector<Rgb> reflected = reflected_light(model, materials, patches.last);
+      auto advance = [&](PartialSums* p, const TransportRows& rows) {
+        for (std::size_t i = 0; i < p->total.size(); ++i) {
+          const Rgb next = transport_gather(rows, i, reflected, mono);
+          p->total[i] += next;
+          p->before[i] = p->last[i];
+          p->last[i] = next;
+        }
+      };
+      advance(&patches, model.patch_transport);
+      advance(&sensors, model.sensor_transport);
+    }
+    const Rgb decay = scene_decay(model, materials, patches, options.max_ratio);
+    add_tail(&patches, decay);
+    add_tail(&sensors, decay);
+  }
+  Evaluation out;
+  out.patch_irradiance = std::move(patches.total);
+  out.sensor_irradiance = std::move(sensors.total);
 
   out.patch_radiosity.resize(model.patch_count());
   for (std::size_t i = 0; i < model.patch_count(); ++i) {

@@ -57,7 +57,7 @@ LightState make_light_state(const Model& model, const SkyDome& dome, const Dayli
 
 struct EvaluationOptions {
   bool tail_closure = true;  // close the series geometrically after the last bounce
-  double max_ratio = 0.995;  // r_max of the closure
+  double max_ratio = 0.995;  // r_max of the closure (also capped by the largest reflectance)
 };
 
 struct Evaluation {
@@ -71,6 +71,19 @@ struct Evaluation {
 // visibility tree and the sun from it. Bounce-0 terms are not included.
 Rgb direct_sky_and_sun(const ReceiverEquations& eq, std::size_t i, const Vec3& normal,
                        const LightState& light, const std::vector<Rgb>& monomial_values);
+
+// Direct irradiance of every receiver: direct_sky_and_sun plus the bounce-0 terms (ground,
+// emitters, point lights).
+std::vector<Rgb> direct_irradiance(const ReceiverEquations& eq, const std::vector<Vec3>& normals,
+                                   const LightState& light, const std::vector<Rgb>& monomial_values);
+
+// Σ_j F_ij · μ(τ) · reflected_j over receiver i's transport row.
+Rgb transport_gather(const TransportRows& rows, std::size_t i, const std::vector<Rgb>& reflected,
+                     const std::vector<Rgb>& monomial_values);
+
+// ρ_j · H_j per patch (glazing reflects nothing).
+std::vector<Rgb> reflected_light(const Model& model, const MaterialState& materials,
+                                 const std::vector<Rgb>& irradiance);
 
 // Value of every monomial of the model for these materials.
 std::vector<Rgb> monomial_values(const Model& model, const MaterialState& materials);

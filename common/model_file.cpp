@@ -569,6 +569,7 @@ ModelLayout model_layout(const Model& model, const ModelWriteOptions& options) {
   l.sensors = model.sensors.size();
   l.sky_leaf_level = model.equations.sky_leaf_level;
   l.transfer_level = model.equations.transfer_level;
+  l.exact_bounces = model.equations.exact_bounces;
   l.transport = options.store_transport;
   for (Receivers which : kReceiverSets) {
     const ReceiverEquations& eq = equations_of(model, which);
@@ -598,6 +599,8 @@ void create_model_layout(const h5::Group& root, const ModelLayout& layout,
   CA_CHECK_EQ(layout.sensor_rows.receivers, layout.sensors);
   CA_CHECK(layout.sky_leaf_level >= 0 && layout.sky_leaf_level <= kMaxLeafLevel);
   CA_CHECK(layout.transfer_level >= 0 && layout.transfer_level <= layout.sky_leaf_level);
+  CA_CHECK(layout.exact_bounces == 0 || layout.transport);
+  CA_CHECK(layout.exact_bounces >= 0 && layout.exact_bounces < kMaxBounceGroups);
   for (Receivers which : kReceiverSets) {
     const int g = layout.receivers(which).bounce_groups;
     CA_CHECK(g >= 1 && g <= kMaxBounceGroups);
@@ -609,6 +612,7 @@ void create_model_layout(const h5::Group& root, const ModelLayout& layout,
   const h5::Group equations = root.open_group("/equations");
   equations.set_attribute("sky_leaf_level", std::int32_t{layout.sky_leaf_level});
   equations.set_attribute("transfer_level", std::int32_t{layout.transfer_level});
+  equations.set_attribute("exact_bounces", std::int32_t{layout.exact_bounces});
   for (Receivers which : kReceiverSets) {
     root.open_dataset(eq_path(which, "term_offsets"))
         .set_attribute("bounce_groups", std::int32_t{layout.receivers(which).bounce_groups});
@@ -963,7 +967,11 @@ void ModelFile::read_layout() {
   const h5::Group equations = file_.open_group("/equations");
   l.sky_leaf_level = small_int(equations, "sky_leaf_level", 0, kMaxLeafLevel);
   l.transfer_level = small_int(equations, "transfer_level", 0, l.sky_leaf_level);
+  l.exact_bounces = small_int(equations, "exact_bounces", 0, kMaxBounceGroups - 1);
   l.transport = file_.kind("/transport") == h5::Kind::Group;
+  if (l.exact_bounces > 0 && !l.transport)
+    refuse("/equations: exact_bounces is " + std::to_string(l.exact_bounces) +
+           " but the file has no /transport rows");
   for (Receivers which : kReceiverSets) {
     ReceiverLayout& r = l.receivers(which);
     r.receivers = which == Receivers::Patches ? l.patches : l.sensors;
@@ -1092,6 +1100,7 @@ void ModelFile::read_tables() {
   Equations& eq = tables_.equations;
   eq.sky_leaf_level = layout_.sky_leaf_level;
   eq.transfer_level = layout_.transfer_level;
+  eq.exact_bounces = layout_.exact_bounces;
   read_symbols(file_, complain, eq);
   eq.patches.bounce_groups = layout_.patch_rows.bounce_groups;
   eq.sensors.bounce_groups = layout_.sensor_rows.bounce_groups;

@@ -75,6 +75,7 @@ struct ModelLayout {
   std::uint64_t sensors = 0;
   int sky_leaf_level = 6;
   int transfer_level = 2;
+  int exact_bounces = 0;  // /equations attribute exact_bounces
   ReceiverLayout patch_rows;   // receivers == patches
   ReceiverLayout sensor_rows;  // receivers == sensors
   bool transport = true;

@@ -28,6 +28,7 @@ PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
   s.preset = name;
   if (name == "draft") {
     s.bounces = 3;
+    s.exact_bounces = 1;
     s.tolerance = 1e-3;
     s.rays = 64;
     s.sky_level = 5;
@@ -68,6 +69,7 @@ void PrecomputeSettings::validate() const {
   require(transfer_level >= 0 && transfer_level <= sky_level,
           "--transfer-level: must be 0..sky level (" + std::to_string(sky_level) + ")");
   require(sample_points >= 1 && sample_points <= 256, "--sample-points: must be 1..256");
+  require(exact_bounces >= 0 && exact_bounces <= bounces, "--exact-bounces: must be 0..bounces");
   require(ground_level >= 0 && ground_level <= sky_level, "ground level must be 0..sky level");
   require(threads >= 0, "--threads: must be ≥ 0");
 }
@@ -85,6 +87,7 @@ nlohmann::json PrecomputeSettings::to_json() const {
   j["sample_points"] = sample_points;
   j["sensor_rays"] = sensor_rays;
   j["ground_level"] = ground_level;
+  j["exact_bounces"] = exact_bounces;
   j["seed"] = seed;
   return j;
 }
@@ -248,13 +251,16 @@ struct LightLayout {
 constexpr double kNominalSkyLx = 1e4;
 constexpr double kNominalSunLx = 1e5;
 
-std::vector<double> light_bounds(const LightLayout& layout, const SkyDome& dome,
-                                 const Scene& scene) {
+// The largest (`typical` false) or a typical value of every light, for pruning.
+std::vector<double> light_scales(const LightLayout& layout, const SkyDome& dome,
+                                 const Scene& scene, bool typical) {
   std::vector<double> bound(layout.total);
   for (std::uint32_t k = 0; k < layout.transfer_nodes; ++k) {
     const double omega = dome.node(SkyNodeId(SkyDome::first_id(layout.transfer_level).value + k)).solid_angle;
-    // Radiance up to a few times the mean of a bright sky, plus the sun folded into the node.
-    bound[k] = 3 * kNominalSkyLx / kPi + kNominalSunLx / omega;
+    // At most: a few times the mean radiance of a bright sky, plus the sun folded into this
+    // node. Typically: the mean radiance, with the sun spread over the hemisphere.
+    bound[k] = typical ? kNominalSkyLx / kPi + kNominalSunLx / (2 * kPi)
+                       : 3 * kNominalSkyLx / kPi + kNominalSunLx / omega;
   }
   bound[layout.ground] = (kNominalSkyLx + kNominalSunLx) / kPi;
   for (std::size_t e = 0; e < layout.emitter_materials.size(); ++e)
@@ -443,7 +449,8 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   ex.patch_rows.resize(n_patches);
   ex.sensor_rows.resize(n_sensors);
   ex.patch_area = model.patch_area;
-  ex.light_bound = light_bounds(layout, dome, scene);
+  ex.light_bound = light_scales(layout, dome, scene, false);
+  ex.light_typical = light_scales(layout, dome, scene, true);
   for (std::size_t i = 0; i < n_patches; ++i) {
     const std::uint32_t m = mesh.patches[i].material.value;
     Reflector r;
@@ -534,6 +541,12 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   auto note_monomial = [&](Monomial m) { monomial_ids.emplace(std::make_pair(m.degree(), m.key()), 0); };
   note_monomial(Monomial());
   auto is_sky_light = [&](std::uint32_t light) { return light < layout.transfer_nodes; };
+  // Terms that the file does not store: the direct sky (it is the tree) and, with the exact
+  // first bounce, bounce 1 (it comes from the transport rows).
+  auto stored = [&](std::size_t bounce, std::uint32_t light) {
+    if (bounce == 0) return !is_sky_light(light);
+    return bounce > static_cast<std::size_t>(settings.exact_bounces);
+  };
   auto note_receivers = [&](const std::vector<ReceiverDirectLight>& d,
                             const std::vector<std::vector<SymbolicSum>>& bounces,
                             const std::vector<TransferRow>& rows) {
@@ -542,7 +555,7 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
     for (const auto& b : bounces)
       for (std::size_t k = 0; k < b.size(); ++k)
         for (const SymbolicTerm& t : b[k]) {
-          if (k == 0 && is_sky_light(t.light)) continue;  // direct sky is the tree
+          if (!stored(k, t.light)) continue;
           note_monomial(t.monomial);
           light_used[t.light] = true;
         }
@@ -555,6 +568,7 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   Equations& eq = model.equations;
   eq.sky_leaf_level = settings.sky_level;
   eq.transfer_level = settings.transfer_level;
+  eq.exact_bounces = std::min(settings.exact_bounces, exchanged.stats.bounces);
   eq.variables = vars.variables;
   std::unordered_map<std::uint64_t, std::uint32_t> monomial_index;
   for (auto& [key, id] : monomial_ids) {
@@ -586,8 +600,8 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
       }
       out->sky_offsets.push_back(out->sky_entries.size());
       for (int k = 0; k < groups; ++k) {
-        for (const SymbolicTerm& t : bounces[i][k]) {
-          if (k == 0 && is_sky_light(t.light)) continue;
+        for (const SymbolicTerm& t : bounces[i][static_cast<std::size_t>(k)]) {
+          if (!stored(static_cast<std::size_t>(k), t.light)) continue;
           out->terms.push_back({light_index[t.light], monomial_index.at(t.monomial.key()),
                                 {static_cast<float>(t.coefficient[0]),
                                  static_cast<float>(t.coefficient[1]),

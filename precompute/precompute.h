@@ -28,6 +28,7 @@ struct PrecomputeSettings {
   int sample_points = 4;             // points per patch for direct light (1, 4, 16)
   int sensor_rays = 4;               // rays per sky leaf for a sensor
   int ground_level = 4;              // dome level for the ground's visibility
+  int exact_bounces = 2;             // bounces evaluated from the transport rows (Equations)
   int threads = 0;                   // 0: all hardware threads
   std::uint64_t seed = 0x5eed;
 

@@ -7,40 +7,6 @@
 
 namespace ca {
 
-namespace {
-
-// Direct irradiance: the sky tree and the sun at full resolution plus the bounce-0 terms
-// (ground, emitters, point lights), which are exact coefficients.
-std::vector<Rgb> direct_irradiance(const ReceiverEquations& eq, const std::vector<Vec3>& normals,
-                                   const LightState& light, const std::vector<Rgb>& mono) {
-  std::vector<Rgb> h(eq.size());
-  for (std::size_t i = 0; i < eq.size(); ++i) {
-    Rgb sum = direct_sky_and_sun(eq, i, normals[i], light, mono);
-    for (std::uint64_t k = eq.terms_begin(i, 0); k < eq.terms_end(i, 0); ++k) {
-      const Term& t = eq.terms[k];
-      const Rgb c(t.coefficient[0], t.coefficient[1], t.coefficient[2]);
-      sum += c * light.light_values[t.light] * mono[t.monomial];
-    }
-    h[i] = sum;
-  }
-  return h;
-}
-
-Rgb gather(const TransportRows& rows, std::size_t i, const std::vector<Rgb>& reflected,
-           const std::vector<Rgb>& mono) {
-  double s[3] = {0, 0, 0};
-  for (std::uint64_t k = rows.offsets[i]; k < rows.offsets[i + 1]; ++k) {
-    const TransportEntry& e = rows.entries[k];
-    const Rgb& b = reflected[e.target];
-    const Rgb& m = mono[e.glazing];
-    s[0] += static_cast<double>(e.factor[0]) * m.r * b.r;
-    s[1] += static_cast<double>(e.factor[1]) * m.g * b.g;
-    s[2] += static_cast<double>(e.factor[2]) * m.b * b.b;
-  }
-  return {s[0], s[1], s[2]};
-}
-
-}  // namespace
 
 Evaluation reference_solve(const Model& model, const MaterialState& materials,
                            const LightState& light, const ReferenceOptions& options,
@@ -65,7 +31,7 @@ Evaluation reference_solve(const Model& model, const MaterialState& materials,
   for (local.iterations = 1; local.iterations <= options.max_iterations; ++local.iterations) {
     double change = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const Rgb next = h0[i] + gather(model.patch_transport, i, reflected, mono);
+      const Rgb next = h0[i] + transport_gather(model.patch_transport, i, reflected, mono);
       for (int c = 0; c < 3; ++c) {
         const double scale = std::max(std::abs(next[c]), 1e-30);
         change = std::max(change, std::abs(next[c] - h[i][c]) / scale);
@@ -97,7 +63,7 @@ Evaluation reference_solve(const Model& model, const MaterialState& materials,
   for (const ModelSensor& s : model.sensors) sensor_normals.push_back(s.normal);
   const std::vector<Rgb> s0 = direct_irradiance(model.equations.sensors, sensor_normals, light, mono);
   for (std::size_t s = 0; s < model.sensors.size(); ++s)
-    out.sensor_irradiance.push_back(s0[s] + gather(model.sensor_transport, s, reflected, mono));
+    out.sensor_irradiance.push_back(s0[s] + transport_gather(model.sensor_transport, s, reflected, mono));
   return out;
 }
 

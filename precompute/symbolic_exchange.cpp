@@ -93,9 +93,9 @@ class TermTable {
   std::vector<SymbolicTerm> terms_;
 };
 
-double total_bound(const SymbolicSum& sum, const std::vector<double>& light_bound) {
+double total_contribution(const SymbolicSum& sum, const std::vector<double>& light_value) {
   double total = 0;
-  for (const SymbolicTerm& t : sum) total += max_contribution(t, light_bound);
+  for (const SymbolicTerm& t : sum) total += contribution(t, light_value);
   return total;
 }
 
@@ -139,19 +139,21 @@ SymbolicSum gather(const TransferRow& row, const std::vector<SymbolicSum>& previ
   return table->take_sorted();
 }
 
-// Drops terms whose largest contribution is below tolerance × the receiver's running bound.
-void prune(SymbolicSum* sum, double* running_bound, double tolerance,
-           const std::vector<double>& light_bound, ReceiverOutcome* outcome) {
-  *running_bound += total_bound(*sum, light_bound);
-  const double threshold = tolerance * *running_bound;
+// Drops terms whose largest contribution is below tolerance × the receiver's running
+// typical total; the kept and pruned energies are counted at typical light values.
+void prune(SymbolicSum* sum, double* running_typical, double tolerance, const ExchangeInput& in,
+           ReceiverOutcome* outcome) {
+  *running_typical += total_contribution(*sum, in.light_typical);
+  const double threshold = tolerance * *running_typical;
   std::size_t kept = 0;
   for (const SymbolicTerm& t : *sum) {
-    const double bound = max_contribution(t, light_bound);
+    const double bound = contribution(t, in.light_bound);
+    const double typical = contribution(t, in.light_typical);
     if (bound >= threshold && bound > 0) {
       (*sum)[kept++] = t;
-      outcome->kept_bound += bound;
+      outcome->kept_bound += typical;
     } else {
-      outcome->pruned_bound += bound;
+      outcome->pruned_bound += typical;
       ++outcome->pruned;
     }
   }
@@ -174,9 +176,9 @@ void canonicalize(SymbolicSum* sum) {
   sum->resize(out);
 }
 
-double max_contribution(const SymbolicTerm& term, const std::vector<double>& light_bound) {
+double contribution(const SymbolicTerm& term, const std::vector<double>& light_value) {
   const auto& c = term.coefficient;
-  return std::max({std::abs(c[0]), std::abs(c[1]), std::abs(c[2])}) * light_bound[term.light];
+  return std::max({std::abs(c[0]), std::abs(c[1]), std::abs(c[2])}) * light_value[term.light];
 }
 
 ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
@@ -187,6 +189,7 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
   CA_CHECK_EQ(input.sensor_rows.size(), n_sensors);
   CA_CHECK_EQ(input.reflectors.size(), n_patches);
   CA_CHECK_EQ(input.patch_area.size(), n_patches);
+  CA_CHECK_EQ(input.light_bound.size(), input.light_typical.size());
   CA_CHECK_GE(settings.max_bounces, 0);
 
   ExchangeResult result;
@@ -199,14 +202,14 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
   for (std::size_t i = 0; i < n_patches; ++i) {
     previous[i] = input.patch_direct[i];
     canonicalize(&previous[i]);
-    patch_bound[i] = total_bound(previous[i], input.light_bound);
+    patch_bound[i] = total_contribution(previous[i], input.light_typical);
     energy0 += input.patch_area[i] * patch_bound[i];
     result.patches[i].push_back(previous[i]);
   }
   for (std::size_t s = 0; s < n_sensors; ++s) {
     SymbolicSum direct = input.sensor_direct[s];
     canonicalize(&direct);
-    sensor_bound[s] = total_bound(direct, input.light_bound);
+    sensor_bound[s] = total_contribution(direct, input.light_typical);
     result.sensors[s].push_back(std::move(direct));
   }
   ExchangeStats& stats = result.stats;
@@ -224,12 +227,12 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
         ReceiverOutcome& o = outcomes[r];
         if (r < n_patches) {
           next[r] = gather(input.patch_rows[r], previous, input.reflectors, &table, &o.over_degree);
-          prune(&next[r], &patch_bound[r], settings.tolerance, input.light_bound, &o);
+          prune(&next[r], &patch_bound[r], settings.tolerance, input, &o);
         } else {
           const std::size_t s = r - n_patches;
           SymbolicSum sum =
               gather(input.sensor_rows[s], previous, input.reflectors, &table, &o.over_degree);
-          prune(&sum, &sensor_bound[s], settings.tolerance, input.light_bound, &o);
+          prune(&sum, &sensor_bound[s], settings.tolerance, input, &o);
           result.sensors[s].push_back(std::move(sum));
         }
       }

@@ -80,11 +80,17 @@ struct ExchangeInput {
   std::vector<TransferRow> sensor_rows;
   std::vector<Reflector> reflectors;  // per patch
   std::vector<double> patch_area;     // m², weights the energy measures
-  std::vector<double> light_bound;    // per light variable: the largest value it can take
+  // Per light variable: the largest value it can take (a sky node holding the sun), and a
+  // typical one (the sun spread over the whole sky). A term is pruned when even its largest
+  // contribution is below the tolerance times the receiver's typical total, so a light that
+  // can take large values in one place (the sun in one node) does not make every other
+  // light look negligible.
+  std::vector<double> light_bound;
+  std::vector<double> light_typical;
 };
 
-// Largest value a term can contribute: all variables at 1, its light at its bound.
-double max_contribution(const SymbolicTerm& term, const std::vector<double>& light_bound);
+// Value a term contributes with all variables at 1 and its light at `light_value`.
+double contribution(const SymbolicTerm& term, const std::vector<double>& light_value);
 
 // Runs bounces 1..D. `progress` (may be null) gets one line per bounce.
 ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Precomputes the symbolic radiosity equations of a scene into one HDF5 file."};
   std::string scene_path, out_path, report_path, preset = "default";
   bool dry_run = false, strict = false, quiet = false;
+  std::optional<int> exact_bounces;
   std::optional<double> patch_size, tolerance;
   std::optional<std::string> bounces;
   std::optional<int> rays, sky_level, transfer_level, sample_points, threads;
@@ -69,6 +70,8 @@ int main(int argc, char** argv) {
   app.add_option("--transfer-level", transfer_level, "dome level of the indirect sky variables");
   app.add_option("--sample-points", sample_points, "points per patch for direct light (1, 4, 16)");
   app.add_option("--threads", threads, "threads (0: all)");
+  app.add_option("--exact-bounces", exact_bounces,
+                 "bounces evaluated exactly from the transport rows instead of stored terms");
   app.add_flag("--dry-run", dry_run, "read and patch the scene, print what would be modelled, exit");
   app.add_option("--report", report_path, "also write the report as JSON to this file");
   app.add_flag("--strict", strict, "fail on degenerate triangles instead of dropping them");
@@ -98,6 +101,7 @@ int main(int argc, char** argv) {
     if (transfer_level) settings.transfer_level = *transfer_level;
     if (sample_points) settings.sample_points = *sample_points;
     if (threads) settings.threads = *threads;
+    if (exact_bounces) settings.exact_bounces = *exact_bounces;
     settings.validate();
     if (!dry_run && out_path.empty()) throw ca::InputError("-o OUT.h5 is required (or --dry-run)");
 

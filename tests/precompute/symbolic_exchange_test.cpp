@@ -20,6 +20,7 @@ ExchangeInput uniform_enclosure(int n, const Reflector& reflector) {
     in.patch_area.push_back(1.0);
   }
   in.light_bound = {1.0};
+  in.light_typical = {1.0};
   return in;
 }
 
@@ -59,6 +60,7 @@ TEST(SymbolicExchange, TermsWithEqualKeysMerge) {
   in.reflectors = {Reflector{0, {}}, Reflector{0, {}}, Reflector{0, {}}};
   in.patch_area = {1, 1, 1};
   in.light_bound = {1, 1};
+  in.light_typical = {1, 1};
   ExchangeSettings settings;
   settings.max_bounces = 1;
   settings.tolerance = 0;
@@ -75,6 +77,7 @@ TEST(SymbolicExchange, SmallTermsArePrunedAndCounted) {
   in.reflectors = {Reflector{0, {}}, Reflector{0, {}}};
   in.patch_area = {1, 1};
   in.light_bound = {1, 1};
+  in.light_typical = {1, 1};
   ExchangeSettings settings;
   settings.max_bounces = 1;
   settings.tolerance = 1e-4;
