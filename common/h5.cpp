@@ -691,6 +691,9 @@ void Dataset::write_rows_raw(hsize_t first_row, hid_t mem_type, const void* data
   const std::string what = "writing " + row_range(first_row, count) + " of dataset " + where();
   if (first_row > dims[0] || count > dims[0] - first_row)
     throw Error(what + ": it has " + std::to_string(dims[0]) + " rows");
+  // A dataset of no elements has no storage: a (collective) write of nothing to it fails
+  // under MPI-IO. Every rank sees the same shape, so all ranks skip it alike.
+  if (dims[0] == 0 || width == 0) return;
   file_space.select_rows(first_row, count);
   Dataspace memory = Dataspace::simple({std::max<hsize_t>(elements, 1)});
   if (elements == 0) memory.select_none();
@@ -702,6 +705,7 @@ void Dataset::write_rows_raw(hsize_t first_row, hid_t mem_type, const void* data
 
 void Dataset::write_nothing(const PropertyList& xfer) const {
   const std::string what = "taking part in a write of dataset " + where();
+  if (element_count() == 0) return;  // see write_rows_raw
   Handle stored = stored_type();
   Dataspace file_space = space();
   file_space.select_none();

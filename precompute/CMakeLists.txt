@@ -7,6 +7,9 @@ add_library(ca_precompute STATIC
   direct_light.cpp
   symbolic_exchange.cpp
   precompute.cpp
+  distribution.cpp
+  mpi_exchange.cpp
+  model_writer.cpp
   reference.cpp
 )
 target_include_directories(ca_precompute PUBLIC ${PROJECT_SOURCE_DIR})

@@ -7,13 +7,16 @@
 #include <iterator>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <ostream>
 #include <unordered_map>
 
 #include "common/error.h"
 #include "common/sky_dome.h"
 #include "precompute/direct_light.h"
+#include "precompute/distribution.h"
 #include "precompute/form_factors.h"
+#include "precompute/mpi_exchange.h"
 #include "precompute/progress.h"
 #include "precompute/ray_scene.h"
 #include "precompute/symbolic_exchange.h"
@@ -40,11 +43,12 @@ PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
     // The defaults of the struct.
   } else if (name == "final") {
     s.bounces = 6;
+    s.exact_bounces = 4;
     s.tolerance = 1e-5;
-    s.rays = 1024;
+    s.rays = 512;
     s.sky_level = 6;
     s.transfer_level = 3;
-    s.sample_points = 16;
+    s.sample_points = 4;
     s.sensor_rays = 16;
     s.ground_level = 5;
   } else {
@@ -289,10 +293,14 @@ void parallel_with_progress(std::size_t n, int threads, const std::string& stage
   progress.finish();
 }
 
-nlohmann::json term_statistics(const ReceiverEquations& eq) {
+std::vector<std::uint64_t> term_counts(const ReceiverEquations& eq) {
   std::vector<std::uint64_t> counts;
   for (std::size_t i = 0; i < eq.size(); ++i)
     counts.push_back(eq.term_offsets[eq.group(i, eq.bounce_groups)] - eq.term_offsets[eq.group(i, 0)]);
+  return counts;
+}
+
+nlohmann::json term_statistics(std::vector<std::uint64_t> counts) {
   if (counts.empty()) return {{"min", 0}, {"median", 0}, {"max", 0}, {"total", 0}};
   std::sort(counts.begin(), counts.end());
   std::uint64_t total = 0;
@@ -303,13 +311,95 @@ nlohmann::json term_statistics(const ReceiverEquations& eq) {
           {"total", total}};
 }
 
+// This process's share of the work: a contiguous range of patches and of sensors. `comm` is
+// MPI_COMM_NULL for a single process, which then makes no MPI call at all.
+struct Share {
+  MPI_Comm comm = MPI_COMM_NULL;
+  int rank = 0;
+  int ranks = 1;
+  std::vector<std::uint32_t> patch_starts{0, 0};
+  std::vector<std::uint32_t> sensor_starts{0, 0};
+
+  bool distributed() const { return comm != MPI_COMM_NULL; }
+  std::size_t first_patch() const { return patch_starts[static_cast<std::size_t>(rank)]; }
+  std::size_t patches() const { return patch_starts[static_cast<std::size_t>(rank) + 1] - first_patch(); }
+  std::size_t first_sensor() const { return sensor_starts[static_cast<std::size_t>(rank)]; }
+  std::size_t sensors() const { return sensor_starts[static_cast<std::size_t>(rank) + 1] - first_sensor(); }
+  std::uint64_t sum(std::uint64_t local) const { return distributed() ? sum_over_ranks(comm, local) : local; }
+  template <class T>
+  std::vector<T> gather(const std::vector<T>& local) const {
+    return distributed() ? all_gather(comm, local) : local;
+  }
+};
+
+// Estimated cost of a patch's rays: glazing casts none (rays pass through it).
+constexpr double kGlazingCost = 0.05;
+
+Share make_share(MPI_Comm comm, const Scene& scene, const PatchMesh& mesh) {
+  Share share;
+  std::vector<double> patch_cost, sensor_cost(scene.sensors.size(), 1.0);
+  for (const Patch& p : mesh.patches)
+    patch_cost.push_back(scene.materials[p.material.value].kind == MaterialKind::Glazing ? kGlazingCost : 1.0);
+  if (comm != MPI_COMM_NULL && ranks_in(comm) > 1) {
+    share.comm = comm;
+    share.rank = rank_in(comm);
+    share.ranks = ranks_in(comm);
+  }
+  share.patch_starts = balanced_ranges(patch_cost, share.ranks);
+  share.sensor_starts = balanced_ranges(sensor_cost, share.ranks);
+  return share;
+}
+
+PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings& settings,
+                              std::ostream* log, MPI_Comm comm);
+
+// Every rank's share, stage times, peak memory and exchange volume, in rank order.
+nlohmann::json rank_reports(const Share& share, const nlohmann::json& stages,
+                            const MpiExchangePeers& peers) {
+  std::vector<double> mine;
+  for (const auto& [key, value] : stages.items()) mine.push_back(value.get<double>());
+  const std::vector<double> times = all_gather(share.comm, mine);
+  const std::vector<std::uint64_t> counts = all_gather(
+      share.comm, std::vector<std::uint64_t>{share.patches(), share.sensors(), peak_memory_bytes(),
+                                             peers.remote_patches(), peers.bytes_sent(),
+                                             peers.bytes_received()});
+  nlohmann::json out = nlohmann::json::array();
+  for (std::size_t r = 0; r < static_cast<std::size_t>(share.ranks); ++r) {
+    nlohmann::json stage_seconds = nlohmann::json::object();
+    std::size_t k = 0;
+    for (const auto& [key, value] : stages.items()) stage_seconds[key] = times[r * mine.size() + k++];
+    const std::uint64_t* c = &counts[6 * r];
+    out.push_back({{"rank", r},
+                   {"patches", c[0]},
+                   {"sensors", c[1]},
+                   {"peak_memory_bytes", c[2]},
+                   {"remote_patches_read", c[3]},
+                   {"exchange_bytes_sent", c[4]},
+                   {"exchange_bytes_received", c[5]},
+                   {"stage_seconds", stage_seconds}});
+  }
+  return out;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
 // The pipeline
 
-PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettings& settings,
+PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
                                 std::ostream* log) {
+  return run_pipeline(scene, settings, log, MPI_COMM_NULL);
+}
+
+PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
+                                std::ostream* log, MPI_Comm comm) {
+  return run_pipeline(scene, settings, rank_in(comm) == 0 ? log : nullptr, comm);
+}
+
+namespace {
+
+PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings& settings,
+                              std::ostream* log, MPI_Comm comm) {
   settings.validate();
   nlohmann::json stages = nlohmann::json::object();
   auto t0 = Clock::now();
@@ -319,6 +409,10 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   const PatchMesh mesh = make_patches(scene);
   stages["patches_s"] = seconds_since(t0);
   if (log) *log << "patches: " << mesh.size() << "\n";
+  const Share share = make_share(comm, scene, mesh);
+  if (log && share.distributed())
+    *log << "ranks: " << share.ranks << " (progress is rank 0's share: " << share.patches()
+         << " patches, " << share.sensors() << " sensors)\n";
 
   PrecomputeResult result;
   Model& model = result.model;
@@ -399,8 +493,11 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   }, direct_settings);
   stages["ray_scene_s"] = seconds_since(t0);
 
-  const std::size_t n_patches = mesh.size();
-  const std::size_t n_sensors = scene.sensors.size();
+  // Receivers of this share: local patch i is global patch p0 + i, local sensor s is s0 + s.
+  const std::size_t n_patches = share.patches();
+  const std::size_t n_sensors = share.sensors();
+  const std::size_t p0 = share.first_patch();
+  const std::size_t s0 = share.first_sensor();
   auto is_glazing = [&](std::size_t i) {
     return scene.materials[mesh.patches[i].material.value].kind == MaterialKind::Glazing;
   };
@@ -410,13 +507,15 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   parallel_with_progress(n_patches + n_sensors, settings.threads, "direct light", "receivers", log,
                          [&](std::size_t r) {
     if (r < n_patches) {
-      if (is_glazing(r)) return;
-      patch_direct[r] = direct.compute(patch_receiver(mesh, PatchId(static_cast<std::uint32_t>(r)),
-                                                      settings.sample_points), r);
+      const std::size_t p = p0 + r;
+      if (is_glazing(p)) return;
+      patch_direct[r] = direct.compute(patch_receiver(mesh, PatchId(static_cast<std::uint32_t>(p)),
+                                                      settings.sample_points), p);
     } else {
-      const Sensor& s = scene.sensors[r - n_patches];
+      const std::size_t g = s0 + (r - n_patches);
+      const Sensor& s = scene.sensors[g];
       Receiver receiver{{s.position}, s.normal, settings.sensor_rays};
-      sensor_direct[r - n_patches] = direct.compute(receiver, (1ull << 40) + (r - n_patches));
+      sensor_direct[r - n_patches] = direct.compute(receiver, (1ull << 40) + g);
     }
   });
   stages["direct_light_s"] = seconds_since(t0);
@@ -430,13 +529,15 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   parallel_with_progress(n_patches + n_sensors, settings.threads, "form factors", "receivers", log,
                          [&](std::size_t r) {
     if (r < n_patches) {
-      if (is_glazing(r)) return;
-      patch_rows[r] = form_factor_row(rays, mesh, PatchId(static_cast<std::uint32_t>(r)),
+      const std::size_t p = p0 + r;
+      if (is_glazing(p)) return;
+      patch_rows[r] = form_factor_row(rays, mesh, PatchId(static_cast<std::uint32_t>(p)),
                                       settings.rays, settings.seed);
     } else {
-      const Sensor& s = scene.sensors[r - n_patches];
+      const std::size_t g = s0 + (r - n_patches);
+      const Sensor& s = scene.sensors[g];
       sensor_rows[r - n_patches] = form_factor_row_from_point(
-          rays, s.position, s.normal, settings.rays, settings.seed ^ ((1ull << 40) + (r - n_patches)));
+          rays, s.position, s.normal, settings.rays, settings.seed ^ ((1ull << 40) + g));
     }
   });
   stages["form_factors_s"] = seconds_since(t0);
@@ -448,10 +549,15 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   ex.sensor_direct.resize(n_sensors);
   ex.patch_rows.resize(n_patches);
   ex.sensor_rows.resize(n_sensors);
-  ex.patch_area = model.patch_area;
+  ex.patch_area.assign(model.patch_area.begin() + static_cast<std::ptrdiff_t>(p0),
+                       model.patch_area.begin() + static_cast<std::ptrdiff_t>(p0 + n_patches));
   ex.light_bound = light_scales(layout, dome, scene, false);
   ex.light_typical = light_scales(layout, dome, scene, true);
-  for (std::size_t i = 0; i < n_patches; ++i) {
+  // Daylight (sky nodes, ground) is one group; each emitter and point light its own.
+  ex.light_group.assign(layout.total, 0);
+  for (std::uint32_t l = layout.ground + 1; l < layout.total; ++l) ex.light_group[l] = l - layout.ground;
+  ex.light_groups = layout.total - layout.ground;
+  for (std::size_t i = 0; i < mesh.size(); ++i) {
     const std::uint32_t m = mesh.patches[i].material.value;
     Reflector r;
     if (scene.materials[m].kind != MaterialKind::Glazing) {
@@ -515,11 +621,11 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
     return out;
   };
   for (std::size_t i = 0; i < n_patches; ++i) {
-    ex.patch_direct[i] = bounce0(patch_direct[i], mesh.patches[i].normal);
+    ex.patch_direct[i] = bounce0(patch_direct[i], mesh.patches[p0 + i].normal);
     ex.patch_rows[i] = transfer_row(patch_rows[i]);
   }
   for (std::size_t s = 0; s < n_sensors; ++s) {
-    ex.sensor_direct[s] = bounce0(sensor_direct[s], scene.sensors[s].normal);
+    ex.sensor_direct[s] = bounce0(sensor_direct[s], scene.sensors[s0 + s].normal);
     ex.sensor_rows[s] = transfer_row(sensor_rows[s]);
   }
   stages["bounce0_s"] = seconds_since(t0);
@@ -531,7 +637,11 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   exchange_settings.auto_depth = settings.auto_bounces;
   exchange_settings.tolerance = settings.tolerance;
   exchange_settings.threads = settings.threads;
-  const ExchangeResult exchanged = run_exchange(ex, exchange_settings, log);
+  std::optional<MpiExchangePeers> peers;
+  if (share.distributed()) peers.emplace(share.comm, share.patch_starts);
+  const ExchangeResult exchanged = run_exchange(
+      ex, exchange_settings, log,
+      {static_cast<std::uint32_t>(p0), static_cast<std::uint32_t>(mesh.size()), peers ? &*peers : nullptr});
   stages["exchange_s"] = seconds_since(t0);
 
   // --- number monomials and lights, assemble the equations
@@ -564,6 +674,16 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   };
   note_receivers(patch_direct, exchanged.patches, ex.patch_rows);
   note_receivers(sensor_direct, exchanged.sensors, ex.sensor_rows);
+  if (share.distributed()) {
+    // The numbering is global: every rank takes the union of all ranks' keys.
+    std::vector<std::uint64_t> keys;
+    for (const auto& [key, id] : monomial_ids) keys.push_back(key.second);
+    for (std::uint64_t key : all_gather(share.comm, keys))
+      note_monomial(Monomial::from_key(key));
+    std::vector<std::uint8_t> used(light_used.begin(), light_used.end());
+    max_over_ranks(share.comm, &used);
+    for (std::size_t l = 0; l < used.size(); ++l) light_used[l] = used[l] != 0;
+  }
 
   Equations& eq = model.equations;
   eq.sky_leaf_level = settings.sky_level;
@@ -625,6 +745,8 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
   std::uint64_t direct_rays = 0;
   for (const auto& d : patch_direct) direct_rays += d.rays;
   for (const auto& d : sensor_direct) direct_rays += d.rays;
+  direct_rays = share.sum(direct_rays);
+  unrepresentable = share.sum(unrepresentable);
   std::uint32_t sky_lights = 0;
   for (const LightVariable& l : eq.lights) sky_lights += l.kind == LightKind::SkyNode ? 1 : 0;
   nlohmann::json variables = nlohmann::json::array();
@@ -640,22 +762,32 @@ PrecomputeResult run_precompute(const Scene& input_scene, const PrecomputeSettin
                       {"sky_nodes_possible", layout.transfer_nodes},
                       {"emitters", layout.emitter_materials.size()},
                       {"point_lights", scene.lights.size()}};
-  report["terms_per_patch"] = term_statistics(eq.patches);
-  report["terms_per_sensor"] = term_statistics(eq.sensors);
-  report["sky_entries"] = eq.patches.sky_entries.size() + eq.sensors.sky_entries.size();
+  report["terms_per_patch"] = term_statistics(share.gather(term_counts(eq.patches)));
+  report["terms_per_sensor"] = term_statistics(share.gather(term_counts(eq.sensors)));
+  report["sky_entries"] = share.sum(eq.patches.sky_entries.size() + eq.sensors.sky_entries.size());
   report["bounces"] = exchanged.stats.bounces;
   report["bounce_energy"] = exchanged.stats.bounce_energy;
   report["pruned_energy_fraction"] = exchanged.stats.pruned_fraction;
   report["terms_pruned"] = exchanged.stats.terms_pruned;
   report["terms_over_degree_limit"] = exchanged.stats.terms_over_degree + unrepresentable;
   report["rays"] = {{"direct", direct_rays},
-                    {"form_factor", ff.rays},
-                    {"back_hits", ff.back_hits},
-                    {"patches_with_back_hits", ff.patches_with_back_hits}};
+                    {"form_factor", share.sum(ff.rays)},
+                    {"back_hits", share.sum(ff.back_hits)},
+                    {"patches_with_back_hits", share.sum(ff.patches_with_back_hits)}};
   report["stage_seconds"] = stages;
   report["peak_memory_bytes"] = peak_memory_bytes();
+  if (share.distributed()) {
+    report["ranks"] = rank_reports(share, stages, *peers);
+    report["peak_memory_bytes"] = max_over_ranks(share.comm, peak_memory_bytes());
+    // The file holds one report: rank 0's, with every rank's numbers in "ranks".
+    model.report_json = broadcast(share.comm, report.dump(2));
+    report = nlohmann::json::parse(model.report_json);
+    return result;
+  }
   model.report_json = report.dump(2);
   return result;
 }
+
+}  // namespace
 
 }  // namespace ca

@@ -2,6 +2,8 @@
 // exchange → Model (design §2), with progress and the report of what was modelled (§6).
 #pragma once
 
+#include <mpi.h>
+
 #include <cstdint>
 #include <iosfwd>
 #include <optional>
@@ -50,6 +52,15 @@ struct PrecomputeResult {
 // Runs everything. `log` (may be null) gets progress lines and stage summaries.
 PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
                                 std::ostream* log);
+
+// The same on the ranks of `comm` (design §7; collective: every rank calls it with the same
+// scene and settings). Each rank computes its contiguous range of patches and sensors; the
+// model holds every table and this rank's receiver rows (offsets from 0), to be written with
+// write_model_parallel(); the report (rank 0's, with every rank's times, memory and exchange
+// volume under "ranks") is the same on every rank. The equations do not depend on the rank
+// count. Only rank 0 writes to `log`. A one-rank `comm` is exactly the call above.
+PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
+                                std::ostream* log, MPI_Comm comm);
 
 // Peak resident memory of this process so far, bytes (VmHWM); 0 where unknown.
 std::uint64_t peak_memory_bytes();

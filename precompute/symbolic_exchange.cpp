@@ -93,10 +93,29 @@ class TermTable {
   std::vector<SymbolicTerm> terms_;
 };
 
-double total_contribution(const SymbolicSum& sum, const std::vector<double>& light_value) {
-  double total = 0;
-  for (const SymbolicTerm& t : sum) total += contribution(t, light_value);
-  return total;
+std::uint32_t group_of(const ExchangeInput& in, std::uint32_t light) {
+  return in.light_group.empty() ? 0 : in.light_group[light];
+}
+
+// A receiver's running typical totals, one per light group (see ExchangeInput::light_group).
+class GroupTotals {
+ public:
+  GroupTotals(std::size_t receivers, std::uint32_t groups)
+      : groups_(std::max<std::uint32_t>(groups, 1)), totals_(receivers * groups_, 0.0) {}
+  double* of(std::size_t receiver) { return &totals_[receiver * groups_]; }
+  double sum(std::size_t receiver) const {
+    double s = 0;
+    for (std::uint32_t g = 0; g < groups_; ++g) s += totals_[receiver * groups_ + g];
+    return s;
+  }
+
+ private:
+  std::uint32_t groups_;
+  std::vector<double> totals_;
+};
+
+void add_typical(const SymbolicSum& sum, const ExchangeInput& in, double* totals) {
+  for (const SymbolicTerm& t : sum) totals[group_of(in, t.light)] += contribution(t, in.light_typical);
 }
 
 struct ReceiverOutcome {
@@ -108,7 +127,7 @@ struct ReceiverOutcome {
 };
 
 // One bounce for one receiver: gathers the previous bounce of the patches its row reaches.
-SymbolicSum gather(const TransferRow& row, const std::vector<SymbolicSum>& previous,
+SymbolicSum gather(const TransferRow& row, const std::vector<const SymbolicSum*>& previous,
                    const std::vector<Reflector>& reflectors, TermTable* table,
                    std::uint64_t* over_degree) {
   table->clear();
@@ -118,14 +137,14 @@ SymbolicSum gather(const TransferRow& row, const std::vector<SymbolicSum>& previ
     std::array<double, 3> scale = e.factor;
     if (r.variable >= 0) {
       if (!factor.times(r.variable, &factor)) {
-        *over_degree += previous[e.source].size();
+        *over_degree += previous[e.source]->size();
         continue;
       }
     } else {
       if (r.fixed.max_component() <= 0) continue;
       scale = {scale[0] * r.fixed.r, scale[1] * r.fixed.g, scale[2] * r.fixed.b};
     }
-    for (const SymbolicTerm& t : previous[e.source]) {
+    for (const SymbolicTerm& t : *previous[e.source]) {
       Monomial m;
       if (!t.monomial.times(factor, &m)) {
         ++*over_degree;
@@ -140,15 +159,16 @@ SymbolicSum gather(const TransferRow& row, const std::vector<SymbolicSum>& previ
 }
 
 // Drops terms whose largest contribution is below tolerance × the receiver's running
-// typical total; the kept and pruned energies are counted at typical light values.
-void prune(SymbolicSum* sum, double* running_typical, double tolerance, const ExchangeInput& in,
+// typical total of the term's light group; the kept and pruned energies are counted at
+// typical light values.
+void prune(SymbolicSum* sum, double* group_totals, double tolerance, const ExchangeInput& in,
            ReceiverOutcome* outcome) {
-  *running_typical += total_contribution(*sum, in.light_typical);
-  const double threshold = tolerance * *running_typical;
+  add_typical(*sum, in, group_totals);
   std::size_t kept = 0;
   for (const SymbolicTerm& t : *sum) {
     const double bound = contribution(t, in.light_bound);
     const double typical = contribution(t, in.light_typical);
+    const double threshold = tolerance * group_totals[group_of(in, t.light)];
     if (bound >= threshold && bound > 0) {
       (*sum)[kept++] = t;
       outcome->kept_bound += typical;
@@ -183,33 +203,90 @@ double contribution(const SymbolicTerm& term, const std::vector<double>& light_v
 
 ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
                             std::ostream* progress) {
+  return run_exchange(input, settings, progress,
+                      {0, static_cast<std::uint32_t>(input.patch_direct.size()), nullptr});
+}
+
+namespace {
+
+// The remote patches that the rows of this range read, sorted and unique. Glazing and black
+// patches reflect nothing, so their state is never needed.
+std::vector<std::uint32_t> remote_sources(const ExchangeInput& input, const ExchangeRange& range) {
+  const std::uint32_t first = range.first_patch;
+  const std::uint32_t end = first + static_cast<std::uint32_t>(input.patch_direct.size());
+  std::vector<std::uint32_t> ids;
+  auto add = [&](const std::vector<TransferRow>& rows) {
+    for (const TransferRow& row : rows)
+      for (const TransferEntry& e : row) {
+        const Reflector& r = input.reflectors[e.source];
+        if (r.variable < 0 && r.fixed.max_component() <= 0) continue;
+        if (e.source < first || e.source >= end) ids.push_back(e.source);
+      }
+  };
+  add(input.patch_rows);
+  add(input.sensor_rows);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+// Per-patch values of all ranks, in global order.
+std::vector<double> all_values(ExchangePeers* peers, std::vector<double> local) {
+  return peers ? peers->gather_all(local) : local;
+}
+
+}  // namespace
+
+ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
+                            std::ostream* progress, const ExchangeRange& range) {
   const std::size_t n_patches = input.patch_direct.size();
   const std::size_t n_sensors = input.sensor_direct.size();
   CA_CHECK_EQ(input.patch_rows.size(), n_patches);
   CA_CHECK_EQ(input.sensor_rows.size(), n_sensors);
-  CA_CHECK_EQ(input.reflectors.size(), n_patches);
+  CA_CHECK_EQ(input.reflectors.size(), range.total_patches);
   CA_CHECK_EQ(input.patch_area.size(), n_patches);
+  CA_CHECK_LE(range.first_patch + n_patches, range.total_patches);
+  CA_CHECK(range.peers || n_patches == range.total_patches);
   CA_CHECK_EQ(input.light_bound.size(), input.light_typical.size());
+  CA_CHECK(input.light_group.empty() || input.light_group.size() == input.light_bound.size());
   CA_CHECK_GE(settings.max_bounces, 0);
 
   ExchangeResult result;
   result.patches.resize(n_patches);
   result.sensors.resize(n_sensors);
 
+  // Where gather() finds every patch's previous bounce: local ones, then the fetched ones.
+  std::vector<std::uint32_t> remote_ids;
+  if (range.peers) {
+    remote_ids = remote_sources(input, range);
+    range.peers->set_needed(remote_ids);
+  }
+  std::vector<SymbolicSum> remote;
+  std::vector<const SymbolicSum*> lookup(range.total_patches, nullptr);
+  const SymbolicSum nothing;
+  auto point_lookup = [&](const std::vector<SymbolicSum>& local) {
+    std::fill(lookup.begin(), lookup.end(), &nothing);
+    for (std::size_t i = 0; i < n_patches; ++i) lookup[range.first_patch + i] = &local[i];
+    for (std::size_t k = 0; k < remote_ids.size(); ++k) lookup[remote_ids[k]] = &remote[k];
+  };
+
   std::vector<SymbolicSum> previous(n_patches);
-  std::vector<double> patch_bound(n_patches), sensor_bound(n_sensors);
-  double energy0 = 0;
+  GroupTotals patch_bound(n_patches, input.light_groups), sensor_bound(n_sensors, input.light_groups);
+  std::vector<double> weighted(n_patches);
   for (std::size_t i = 0; i < n_patches; ++i) {
     previous[i] = input.patch_direct[i];
     canonicalize(&previous[i]);
-    patch_bound[i] = total_contribution(previous[i], input.light_typical);
-    energy0 += input.patch_area[i] * patch_bound[i];
+    add_typical(previous[i], input, patch_bound.of(i));
+    weighted[i] = input.patch_area[i] * patch_bound.sum(i);
     result.patches[i].push_back(previous[i]);
   }
+  double energy0 = 0;
+  for (double w : all_values(range.peers, weighted)) energy0 += w;
+  double total_energy = energy0;
   for (std::size_t s = 0; s < n_sensors; ++s) {
     SymbolicSum direct = input.sensor_direct[s];
     canonicalize(&direct);
-    sensor_bound[s] = total_contribution(direct, input.light_typical);
+    add_typical(direct, input, sensor_bound.of(s));
     result.sensors[s].push_back(std::move(direct));
   }
   ExchangeStats& stats = result.stats;
@@ -218,7 +295,10 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
 
   const std::size_t receivers = n_patches + n_sensors;
   std::vector<ReceiverOutcome> outcomes(receivers);
+  std::vector<double> per_patch(3 * n_patches);
   for (int d = 1; d <= settings.max_bounces; ++d) {
+    if (range.peers) remote = range.peers->fetch(previous);
+    point_lookup(previous);
     std::vector<SymbolicSum> next(n_patches);
     std::fill(outcomes.begin(), outcomes.end(), ReceiverOutcome{});
     parallel_for(receivers, settings.threads, 64, [&](std::size_t begin, std::size_t end) {
@@ -226,27 +306,37 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
       for (std::size_t r = begin; r < end; ++r) {
         ReceiverOutcome& o = outcomes[r];
         if (r < n_patches) {
-          next[r] = gather(input.patch_rows[r], previous, input.reflectors, &table, &o.over_degree);
-          prune(&next[r], &patch_bound[r], settings.tolerance, input, &o);
+          next[r] = gather(input.patch_rows[r], lookup, input.reflectors, &table, &o.over_degree);
+          prune(&next[r], patch_bound.of(r), settings.tolerance, input, &o);
         } else {
           const std::size_t s = r - n_patches;
           SymbolicSum sum =
-              gather(input.sensor_rows[s], previous, input.reflectors, &table, &o.over_degree);
-          prune(&sum, &sensor_bound[s], settings.tolerance, input, &o);
+              gather(input.sensor_rows[s], lookup, input.reflectors, &table, &o.over_degree);
+          prune(&sum, sensor_bound.of(s), settings.tolerance, input, &o);
           result.sensors[s].push_back(std::move(sum));
         }
       }
     });
-    double energy = 0, total = 0;
     for (std::size_t i = 0; i < n_patches; ++i) {
-      energy += input.patch_area[i] * outcomes[i].kept_bound;
-      total += input.patch_area[i] * patch_bound[i];
-      pruned_energy += input.patch_area[i] * outcomes[i].pruned_bound;
+      per_patch[3 * i] = input.patch_area[i] * outcomes[i].kept_bound;
+      per_patch[3 * i + 1] = input.patch_area[i] * patch_bound.sum(i);
+      per_patch[3 * i + 2] = input.patch_area[i] * outcomes[i].pruned_bound;
     }
+    const std::vector<double> all = all_values(range.peers, per_patch);
+    double energy = 0, total = 0;
+    for (std::size_t k = 0; k + 2 < all.size(); k += 3) {
+      energy += all[k];
+      total += all[k + 1];
+      pruned_energy += all[k + 2];
+    }
+    total_energy = total;
+    std::uint64_t pruned = 0, over_degree = 0;
     for (const ReceiverOutcome& o : outcomes) {
-      stats.terms_pruned += o.pruned;
-      stats.terms_over_degree += o.over_degree;
+      pruned += o.pruned;
+      over_degree += o.over_degree;
     }
+    stats.terms_pruned += range.peers ? range.peers->sum(pruned) : pruned;
+    stats.terms_over_degree += range.peers ? range.peers->sum(over_degree) : over_degree;
     for (std::size_t i = 0; i < n_patches; ++i) result.patches[i].push_back(next[i]);
     previous = std::move(next);
     stats.bounces = d;
@@ -261,13 +351,13 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
     if (settings.auto_depth && (total <= 0 || energy / total < settings.tolerance)) break;
   }
 
-  double total_energy = 0;
-  for (std::size_t i = 0; i < n_patches; ++i) total_energy += input.patch_area[i] * patch_bound[i];
   stats.pruned_fraction = total_energy > 0 ? pruned_energy / total_energy : 0.0;
+  std::uint64_t kept = 0;
   for (const auto& bounces : result.patches)
-    for (const SymbolicSum& s : bounces) stats.terms_kept += s.size();
+    for (const SymbolicSum& s : bounces) kept += s.size();
   for (const auto& bounces : result.sensors)
-    for (const SymbolicSum& s : bounces) stats.terms_kept += s.size();
+    for (const SymbolicSum& s : bounces) kept += s.size();
+  stats.terms_kept = range.peers ? range.peers->sum(kept) : kept;
   return result;
 }
 

@@ -87,6 +87,12 @@ struct ExchangeInput {
   // light look negligible.
   std::vector<double> light_bound;
   std::vector<double> light_typical;
+  // Lights that are scaled together at evaluation share a group (the daylight: sky nodes and
+  // ground; each emitter; each point light). Terms are pruned against their own group's
+  // total only: an emitter must keep its terms when it is far dimmer than the sky, because
+  // the sky can be switched off.
+  std::vector<std::uint32_t> light_group;  // per light; empty: one group
+  std::uint32_t light_groups = 1;
 };
 
 // Value a term contributes with all variables at 1 and its light at `light_value`.
@@ -95,5 +101,34 @@ double contribution(const SymbolicTerm& term, const std::vector<double>& light_v
 // Runs bounces 1..D. `progress` (may be null) gets one line per bounce.
 ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
                             std::ostream* progress);
+
+// The other ranks, as seen by a run_exchange that holds only a range of the patches
+// (precompute/mpi_exchange.h implements it over MPI). Every call is collective.
+class ExchangePeers {
+ public:
+  virtual ~ExchangePeers() = default;
+  // Once, before bounce 1: the patches owned elsewhere that the local rows read (sorted,
+  // unique global ids).
+  virtual void set_needed(std::vector<std::uint32_t> remote_ids) = 0;
+  // Once per bounce: hands the local patches' sums (local[k] is patch first_patch + k) to
+  // the ranks that need them; returns the needed remote sums, in set_needed's order.
+  virtual std::vector<SymbolicSum> fetch(const std::vector<SymbolicSum>& local) = 0;
+  // Every rank's values concatenated in rank order, i.e. in global patch order.
+  virtual std::vector<double> gather_all(const std::vector<double>& local) = 0;
+  virtual std::uint64_t sum(std::uint64_t local) = 0;
+};
+
+// Which receivers this run holds. The input then has the range's patches (patch_direct,
+// patch_rows, patch_area: count entries, entry k = patch first_patch + k), its own sensors,
+// and reflectors for all total_patches. The statistics are formed from the per-patch values
+// of all ranks summed in global patch order, so they do not depend on the split.
+struct ExchangeRange {
+  std::uint32_t first_patch = 0;
+  std::uint32_t total_patches = 0;
+  ExchangePeers* peers = nullptr;  // null: this process holds every patch
+};
+
+ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
+                            std::ostream* progress, const ExchangeRange& range);
 
 }  // namespace ca

@@ -23,8 +23,10 @@ gtest_discover_tests(common_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOV
 add_executable(precompute_tests
   precompute/progress_test.cpp
   precompute/symbolic_exchange_test.cpp
+  precompute/radiosity_test.cpp
   precompute/ray_scene_test.cpp
   precompute/form_factors_test.cpp
+  precompute/distribution_test.cpp
 )
 target_link_libraries(precompute_tests PRIVATE ca_precompute ca_warnings GTest::gtest_main)
 target_compile_definitions(precompute_tests PRIVATE
@@ -40,6 +42,28 @@ add_test(NAME h5_parallel_mpi
 set_tests_properties(h5_parallel_mpi PROPERTIES PROCESSORS 2 TIMEOUT 120
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
+# Distributed precompute (design §7): 2 ranks and 1 rank give the same datasets; a bad scene
+# on 2 ranks fails once, cleanly; the cluster scripts parse and dry-run.
+find_program(CA_H5DIFF h5diff REQUIRED)
+set(ca_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+add_test(NAME ca_precompute_mpi.TwoRanksMatchOne
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/mpi_precompute_test.sh identical
+          ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:ca-precompute> ${CA_H5DIFF}
+          ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
+          ${PROJECT_BINARY_DIR}/test-output/mpi-identical)
+set_tests_properties(ca_precompute_mpi.TwoRanksMatchOne PROPERTIES PROCESSORS 2 TIMEOUT 180
+  ENVIRONMENT "${ca_mpi_env}")
+add_test(NAME ca_precompute_mpi.BadSceneFailsOnceWithoutFile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/mpi_precompute_test.sh bad-scene
+          ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:ca-precompute>
+          ${PROJECT_BINARY_DIR}/test-output/mpi-bad-scene)
+set_tests_properties(ca_precompute_mpi.BadSceneFailsOnceWithoutFile PROPERTIES PROCESSORS 2
+  TIMEOUT 60 ENVIRONMENT "${ca_mpi_env}")
+add_test(NAME cluster.ScriptsParseAndDryRun
+  COMMAND bash -c "bash -n ${PROJECT_SOURCE_DIR}/cluster/ca-precompute.slurm && bash ${PROJECT_SOURCE_DIR}/cluster/run-mpirun.sh -d -s scene.json -o out/x.h5 -p draft -n 3 -b ca-precompute -- --bounces 2")
+set_tests_properties(cluster.ScriptsParseAndDryRun PROPERTIES PASS_REGULAR_EXPRESSION
+  "^mpirun -n 3 .*ca-precompute scene\\.json --preset draft -o out/x\\.h5 --report out/x\\.h5\\.report\\.json --bounces 2 > out/x\\.h5\\.log")
+
 add_test(NAME ca_sun.SpaPaperExample
   COMMAND ca-sun --lat 39.742476 --lon -105.1786 --tz -7 --date 2003-10-17 --time 12:30:30
           --elevation 1830.14 --pressure 820 --temperature 11 --delta-t 67)
@@ -51,3 +75,42 @@ set_tests_properties(ca_sky.ClearSkyZenithIsOne PROPERTIES PASS_REGULAR_EXPRESSI
 add_test(NAME ca_sky.RejectsTypeZero COMMAND ca-sky --type 0 --sun 30,180)
 set_tests_properties(ca_sky.RejectsTypeZero PROPERTIES PASS_REGULAR_EXPRESSION
   "ca-sky: CIE sky type 0 is not one of 1\\.\\.15")
+
+# Viewer: GPU evaluation and headless drawing through EGL (Mesa llvmpipe without a GPU).
+# The small model they share is precomputed once by a fixture (or on first use).
+add_executable(viewer_tests
+  viewer/viewer_test_support.cpp
+  viewer/gpu_evaluator_test.cpp
+  viewer/screenshot_test.cpp
+)
+target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
+target_compile_definitions(viewer_tests PRIVATE
+  CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CA_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_test(NAME viewer_tests.precompute_window_room
+  COMMAND ca-precompute ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
+          -o ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --preset draft --sky-level 3 --rays 64)
+set_tests_properties(viewer_tests.precompute_window_room PROPERTIES FIXTURES_SETUP viewer_model)
+gtest_discover_tests(viewer_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60
+  PROPERTIES FIXTURES_REQUIRED viewer_model ENVIRONMENT "EGL_PLATFORM=surfaceless")
+
+# ca-precompute on the command line: the dry-run report, and bad input ends with a message.
+add_test(NAME ca_precompute.DryRunPrintsAndWritesReport
+  COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --dry-run --report ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"dropped_triangles\"' ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"area_m2\"' ${PROJECT_BINARY_DIR}/dry-run-report.json")
+set_tests_properties(ca_precompute.DryRunPrintsAndWritesReport PROPERTIES PASS_REGULAR_EXPRESSION
+  "patches +[0-9]+.*jamb: diffuse, variable.*sensors +2")
+add_test(NAME ca_precompute.MissingSceneExitsWithMessage
+  COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_BINARY_DIR}/no-such-scene.json -o ${PROJECT_BINARY_DIR}/never.h5; echo exit=$? ; test ! -e ${PROJECT_BINARY_DIR}/never.h5 && echo no-output")
+set_tests_properties(ca_precompute.MissingSceneExitsWithMessage PROPERTIES PASS_REGULAR_EXPRESSION
+  "no-such-scene\\.json.*exit=1.*no-output")
+add_test(NAME ca_eval.precompute_window_room
+  COMMAND ca-precompute ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json -q
+          -o ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --preset draft --sky-level 3 --rays 16)
+set_tests_properties(ca_eval.precompute_window_room PROPERTIES FIXTURES_SETUP eval_model)
+add_test(NAME ca_eval.WritesCsvWithHeader
+  COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --material jamb=#ff8800 --sky 12 --date 2026-06-21 --time 15:00 --out ${PROJECT_BINARY_DIR}/eval-test.csv --sensors ${PROJECT_BINARY_DIR}/eval-test-sensors.csv && head -1 ${PROJECT_BINARY_DIR}/eval-test.csv && head -1 ${PROJECT_BINARY_DIR}/eval-test-sensors.csv")
+set_tests_properties(ca_eval.WritesCsvWithHeader PROPERTIES FIXTURES_REQUIRED eval_model
+  PASS_REGULAR_EXPRESSION "patch,material,area,cx,cy,cz,nx,ny,nz,E_r,E_g,E_b,illuminance_lx,B_r,B_g,B_b,luminance_cdm2.*sensor,x,y,z,nx,ny,nz,E_r,E_g,E_b,illuminance_lx")
+add_test(NAME ca_eval.UnknownMaterialExitsWithMessage
+  COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --material nosuch=#ffffff; echo exit=$?")
+set_tests_properties(ca_eval.UnknownMaterialExitsWithMessage PROPERTIES FIXTURES_REQUIRED eval_model
+  PASS_REGULAR_EXPRESSION "no material \"nosuch\" in this file \\(materials: .*jamb.*exit=1")

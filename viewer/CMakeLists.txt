@@ -1,1 +1,21 @@
-# ca_viewer: GPU evaluation and rendering (arrives with the viewer issue).
+# ca_viewer: streaming the file into GPU buffers, evaluation in compute shaders, drawing and
+# headless screenshots (OpenGL 4.5 core through EGL; the same renderer serves a GLFW window).
+add_library(ca_viewer STATIC
+  gl.cpp
+  egl_context.cpp
+  gpu_model.cpp
+  gpu_shaders.cpp
+  gpu_evaluator.cpp
+  camera.cpp
+  tone_map.cpp
+  renderer.cpp
+  stb_image_write.cpp
+  screenshot.cpp
+)
+target_include_directories(ca_viewer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ca_viewer
+  PUBLIC ca_common OpenGL::OpenGL OpenGL::EGL
+  PRIVATE ca_warnings PkgConfig::STB)
+
+add_executable(ca-view cmd/ca-view.cpp)
+target_link_libraries(ca-view PRIVATE ca_viewer ca_warnings CLI11::CLI11)

@@ -1,13 +1,23 @@
-// ca-precompute: scene → one HDF5 file of symbolic radiosity equations.
+// ca-precompute: scene → one HDF5 file of symbolic radiosity equations. The same binary
+// runs alone or under mpirun/srun (design §7): ranks split the patches, exchange between
+// bounces only what their rows read, and write the file collectively; the file does not
+// depend on the rank count. Rank 0 alone prints.
 #include <CLI/CLI.hpp>
 
+#include <mpi.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <thread>
 
 #include "common/error.h"
 #include "common/model_file.h"
 #include "common/scene.h"
+#include "precompute/distribution.h"
+#include "precompute/model_writer.h"
 #include "precompute/precompute.h"
 
 namespace {
@@ -49,9 +59,31 @@ void print_summary(const nlohmann::json& r, std::ostream& out) {
   }
 }
 
-}  // namespace
+// A failure seen by some ranks before the first collective: every rank learns of it, the
+// lowest failing rank prints its message, all return the worst exit code (0: none failed).
+int agree_on_failure(int code, const std::string& message) {
+  const int rank = ca::rank_in(MPI_COMM_WORLD), ranks = ca::ranks_in(MPI_COMM_WORLD);
+  int worst = 0, first = ranks;
+  const int mine = code != 0 ? rank : ranks;
+  MPI_Allreduce(&code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+  if (worst != 0 && rank == first) std::cerr << message << std::flush;
+  return worst;
+}
 
-int main(int argc, char** argv) {
+// Threads per rank when --threads is not given: the node's hardware threads shared by the
+// ranks on the node.
+int default_threads() {
+  MPI_Comm node;
+  MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, 0, MPI_INFO_NULL, &node);
+  const int local = ca::ranks_in(node);
+  MPI_Comm_free(&node);
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return std::max(1, hardware / local);
+}
+
+int run(int argc, char** argv) {
+  const int rank = ca::rank_in(MPI_COMM_WORLD), ranks = ca::ranks_in(MPI_COMM_WORLD);
   CLI::App app{"Precomputes the symbolic radiosity equations of a scene into one HDF5 file."};
   std::string scene_path, out_path, report_path, preset = "default";
   bool dry_run = false, strict = false, quiet = false;
@@ -76,10 +108,21 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_path, "also write the report as JSON to this file");
   app.add_flag("--strict", strict, "fail on degenerate triangles instead of dropping them");
   app.add_flag("-q,--quiet", quiet, "no progress output");
-  CLI11_PARSE(app, argc, argv);
-
   try {
-    ca::PrecomputeSettings settings = ca::PrecomputeSettings::preset_named(preset);
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Every rank parses the same arguments; one prints.
+    return rank == 0 ? app.exit(e) : e.get_exit_code();
+  }
+
+  // Stage 1, before any collective: settings and scene. Failures are agreed on, so a bad
+  // scene gives one message and a clean exit on every rank.
+  ca::PrecomputeSettings settings;
+  std::optional<ca::Scene> loaded;
+  int code = 0;
+  std::string message;
+  try {
+    settings = ca::PrecomputeSettings::preset_named(preset);
     if (patch_size) settings.patch_size = *patch_size;
     if (tolerance) settings.tolerance = *tolerance;
     if (bounces) {
@@ -104,14 +147,30 @@ int main(int argc, char** argv) {
     if (exact_bounces) settings.exact_bounces = *exact_bounces;
     settings.validate();
     if (!dry_run && out_path.empty()) throw ca::InputError("-o OUT.h5 is required (or --dry-run)");
+    if (!threads && ranks > 1) settings.threads = default_threads();
 
     ca::SceneLoadOptions load;
     load.strict = strict;
-    const ca::Scene scene = ca::load_scene(scene_path, load);
+    loaded = ca::load_scene(scene_path, load);
+  } catch (const ca::InputError& e) {
+    code = 1;
+    message = std::string("ca-precompute: ") + e.what() + "\n";
+  } catch (const std::exception& e) {
+    code = 2;
+    message = std::string("ca-precompute: error: ") + e.what() + "\n";
+  }
+  if (const int worst = agree_on_failure(code, message); worst != 0) return worst;
+  const ca::Scene& scene = *loaded;
+  if (rank == 0) {
     for (const std::string& w : scene.warnings) std::cerr << "warning: " << w << "\n";
     for (const std::string& m : scene.dropped.messages) std::cerr << "warning: " << m << "\n";
+  }
 
+  // Stage 2: the precompute and the file. A rank that fails here leaves the others inside
+  // a collective: it prints and aborts the job, which leaves at most OUT.h5.tmp.
+  try {
     if (dry_run) {
+      if (rank != 0) return 0;
       ca::Scene patched = scene;
       if (settings.patch_size) patched.patches.size = *settings.patch_size;
       nlohmann::json report = ca::scene_report(patched, ca::make_patches(patched));
@@ -121,17 +180,40 @@ int main(int argc, char** argv) {
       return 0;
     }
 
-    ca::PrecomputeResult result = ca::run_precompute(scene, settings, quiet ? nullptr : &std::cerr);
-    ca::write_model(result.model, out_path);
-    result.report["file_size_bytes"] = std::filesystem::file_size(out_path);
-    print_summary(result.report, std::cout);
-    if (!report_path.empty()) write_report(report_path, result.report);
+    std::ostream* log = quiet ? nullptr : &std::cerr;
+    if (ranks == 1) {
+      ca::PrecomputeResult result = ca::run_precompute(scene, settings, log);
+      ca::write_model(result.model, out_path);
+      result.report["file_size_bytes"] = std::filesystem::file_size(out_path);
+      print_summary(result.report, std::cout);
+      if (!report_path.empty()) write_report(report_path, result.report);
+      return 0;
+    }
+    ca::PrecomputeResult result = ca::run_precompute(scene, settings, log, MPI_COMM_WORLD);
+    ca::write_model_parallel(result.model, out_path, MPI_COMM_WORLD);
+    if (rank == 0) {
+      result.report["file_size_bytes"] = std::filesystem::file_size(out_path);
+      print_summary(result.report, std::cout);
+      if (!report_path.empty()) write_report(report_path, result.report);
+    }
     return 0;
-  } catch (const ca::InputError& e) {
-    std::cerr << "ca-precompute: " << e.what() << "\n";
-    return 1;
   } catch (const std::exception& e) {
-    std::cerr << "ca-precompute: error: " << e.what() << "\n";
-    return 2;
+    const bool input = dynamic_cast<const ca::InputError*>(&e) != nullptr;
+    std::cerr << "ca-precompute: " << (input ? "" : "error: ");
+    if (ranks > 1) std::cerr << "(rank " << rank << " of " << ranks << ") ";
+    std::cerr << e.what() << std::endl;
+    if (ranks > 1) MPI_Abort(MPI_COMM_WORLD, input ? 1 : 2);
+    return input ? 1 : 2;
   }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Singleton init when started without mpirun; threads inside a rank make no MPI calls.
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  const int code = run(argc, argv);
+  MPI_Finalize();
+  return code;
 }

@@ -88,6 +88,25 @@ TEST(SymbolicExchange, SmallTermsArePrunedAndCounted) {
   EXPECT_GT(r.stats.pruned_fraction, 0.0);
 }
 
+TEST(SymbolicExchange, EachLightGroupIsPrunedAgainstItsOwnTotal) {
+  // A bright sky and a dim emitter reach patch 0 through patch 1: the emitter's term is far
+  // below the tolerance of the sum, but not of its own group, and must stay.
+  ExchangeInput in;
+  in.patch_direct = {{}, {{0, Monomial(), {1, 1, 1}}, {1, Monomial(), {1e-7, 1e-7, 1e-7}}}};
+  in.patch_rows = {{{1, Monomial(), {0.5, 0.5, 0.5}}}, {}};
+  in.reflectors = {Reflector{0, {}}, Reflector{0, {}}};
+  in.patch_area = {1, 1};
+  in.light_bound = {1, 1};
+  in.light_typical = {1, 1};
+  ExchangeSettings settings;
+  settings.max_bounces = 1;
+  settings.tolerance = 1e-4;
+  EXPECT_EQ(run_exchange(in, settings, nullptr).patches[0][1].size(), 1u);
+  in.light_group = {0, 1};
+  in.light_groups = 2;
+  EXPECT_EQ(run_exchange(in, settings, nullptr).patches[0][1].size(), 2u);
+}
+
 TEST(SymbolicExchange, AutomaticDepthStopsWhenBounceEnergyIsBelowTolerance) {
   ExchangeInput in = uniform_enclosure(4, Reflector{-1, Rgb::gray(0.1)});
   ExchangeSettings settings;

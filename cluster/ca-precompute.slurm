@@ -1,0 +1,43 @@
+#!/bin/bash
+# Slurm job for a distributed precompute. Submit with parameters in the environment:
+#   CA_SCENE=/path/scene.json CA_OUTPUT=/path/out.h5 CA_PRESET=final \
+#     sbatch --ntasks=8 --cpus-per-task=4 --mem-per-cpu=2G cluster/ca-precompute.slurm
+# or as arguments: sbatch ... cluster/ca-precompute.slurm SCENE OUTPUT [PRESET] [-- extra flags]
+# Tasks, threads and memory are Slurm's (--ntasks, --cpus-per-task, --mem-per-cpu or --mem);
+# size them with cluster/README.md. The log is OUTPUT.log, the report OUTPUT.report.json.
+# CA_LAUNCHER=mpirun uses mpirun instead of srun (a cluster whose srun lacks PMIx).
+#SBATCH --job-name=ca-precompute
+#SBATCH --ntasks=4
+#SBATCH --cpus-per-task=4
+#SBATCH --mem-per-cpu=2G
+#SBATCH --time=04:00:00
+#SBATCH --output=ca-precompute-%j.out
+set -euo pipefail
+scene=${1:-${CA_SCENE:-}}
+output=${2:-${CA_OUTPUT:-}}
+preset=${3:-${CA_PRESET:-default}}
+shift $(( $# < 3 ? $# : 3 ))
+[ "${1:-}" = "--" ] && shift
+binary=${CA_PRECOMPUTE:-ca-precompute}
+[ -n "$scene" ] || { echo "ca-precompute.slurm: no scene (argument 1 or CA_SCENE)" >&2; exit 2; }
+[ -n "$output" ] || { echo "ca-precompute.slurm: no output (argument 2 or CA_OUTPUT)" >&2; exit 2; }
+threads=${SLURM_CPUS_PER_TASK:-1}
+export OMP_NUM_THREADS=$threads
+args=("$binary" "$scene" --preset "$preset" -o "$output" --report "$output.report.json"
+      --threads "$threads" "$@")
+if [ "${CA_LAUNCHER:-srun}" = mpirun ]; then
+  launch=(mpirun -n "${SLURM_NTASKS:-1}")
+else
+  launch=(srun --ntasks="${SLURM_NTASKS:-1}" --cpus-per-task="$threads" --kill-on-bad-exit=1)
+fi
+log=$output.log
+mkdir -p "$(dirname "$output")"
+echo "job ${SLURM_JOB_ID:-?}: ${launch[*]} ${args[*]}" | tee "$log"
+status=0
+"${launch[@]}" "${args[@]}" >> "$log" 2>&1 || status=$?
+if [ "$status" -ne 0 ]; then
+  tail -n 20 "$log" >&2
+  echo "ca-precompute.slurm: precompute failed (status $status), see $log" >&2
+  exit "$status"
+fi
+tail -n 12 "$log"

@@ -1,0 +1,196 @@
+#include "viewer/screenshot.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "common/error.h"
+#include "common/model_file.h"
+#include "tests/viewer/viewer_test_support.h"
+#include "viewer/gpu_model.h"
+
+namespace ca {
+namespace {
+
+const Vec3 kSun = glm::normalize(Vec3(-0.4, -0.6, 0.55));  // south-west, through the window
+constexpr int kWidth = 320, kHeight = 240;
+
+struct Drawn {
+  Model tables;
+  Evaluation eval;
+  Camera camera;
+  Image image;
+  RenderInfo info;
+};
+
+Drawn draw_room() {
+  test::gl_context();
+  const ModelFile file(test::window_room_model());
+  Drawn d;
+  d.tables = file.tables();
+  GpuModel gpu_model(file);
+  gpu_model.stream_all();
+  GpuEvaluator evaluator(gpu_model);
+  const MaterialState materials = MaterialState::defaults(d.tables);
+  Daylight daylight;
+  daylight.sun_direction = kSun;
+  evaluator.set_materials(materials);
+  evaluator.set_light(make_light_state(d.tables, SkyDome(d.tables.equations.sky_leaf_level), daylight, materials));
+  evaluator.update();
+  d.eval = evaluator.read_back();
+  Renderer renderer(d.tables, evaluator);
+  ViewRequest view;
+  view.eye = Vec3(2.5, -0.8, 2.4);  // inside, looking down towards the window
+  view.target = Vec3(2.5, -3.4, 0.3);
+  view.fov_y_deg = 75;
+  d.camera = make_camera(d.tables, view, double(kWidth) / kHeight);
+  RenderSettings settings;
+  settings.shading = Shading::Flat;  // a pixel is then exactly its patch's colour
+  d.image = renderer.render(d.camera, kWidth, kHeight, settings, &d.info);
+  return d;
+}
+
+const Drawn& room() {
+  static const Drawn d = draw_room();
+  return d;
+}
+
+// The pixel at the patch's centroid, if the patch is what is seen there.
+std::optional<glm::ivec2> visible_pixel(const Drawn& d, std::uint32_t patch) {
+  const auto p = d.camera.project(d.tables.patch_centroid[patch], kWidth, kHeight);
+  if (!p) return std::nullopt;
+  const glm::ivec2 px(static_cast<int>(std::floor(p->x)), static_cast<int>(std::floor(p->y)));
+  if (px.x < 0 || px.y < 0 || px.x >= kWidth || px.y >= kHeight) return std::nullopt;
+  if (d.info.patch_ids[std::size_t(px.y) * kWidth + px.x] != patch) return std::nullopt;
+  return px;
+}
+
+std::uint32_t material(const Model& m, const std::string& name) {
+  for (std::uint32_t k = 0; k < m.materials.size(); ++k)
+    if (m.materials[k].name == name) return k;
+  ADD_FAILURE() << "no material " << name;
+  return 0;
+}
+
+// Where the ray from p towards the sun crosses the glazing's plane lies inside the glazing's
+// extent: the sun reaches p through the window (geometry only, no evaluation).
+bool sun_through_window(const Model& m, const Vec3& p) {
+  Vec3 lo(1e300), hi(-1e300);
+  for (std::size_t i = 0; i < m.patch_count(); ++i)
+    if (m.materials[m.patch_material[i]].kind == MaterialKind::Glazing)
+      for (std::uint32_t v : m.patch_vertices[i]) {
+        lo = glm::min(lo, m.vertices[v]);
+        hi = glm::max(hi, m.vertices[v]);
+      }
+  const double t = (lo.y - p.y) / kSun.y;  // the window is a plane of constant y
+  const Vec3 q = p + kSun * t;
+  return t > 0 && q.x > lo.x && q.x < hi.x && q.z > lo.z && q.z < hi.z;
+}
+
+TEST(Screenshot, PixelsShowTheirPatchesToneMapped) {
+  const Drawn& d = room();
+  const double k = exposure_scale_of_ev(d.info.ev);
+  int checked = 0;
+  for (std::uint32_t p = 0; p < d.tables.patch_count(); p += 7) {
+    const auto px = visible_pixel(d, p);
+    if (!px) continue;
+    const Rgb want = tone_map(d.eval.patch_radiosity[p] / kPi, k);
+    const std::uint8_t* got = d.image.pixel(px->x, px->y);
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], 255 * want[c], 2.0) << "patch " << p << " channel " << c;
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
+}
+
+TEST(Screenshot, SunPatchOnTheFloorIsWhereTheSunDirectionSays) {
+  const Drawn& d = room();
+  const std::uint32_t floor = material(d.tables, "floor");
+  double lit_sum = 0, shade_sum = 0;
+  int lit = 0, shade = 0;
+  for (std::uint32_t p = 0; p < d.tables.patch_count(); ++p) {
+    if (d.tables.patch_material[p] != floor) continue;
+    const auto px = visible_pixel(d, p);
+    if (!px) continue;
+    const double y = Rgb(d.image.pixel(px->x, px->y)[0], d.image.pixel(px->x, px->y)[1],
+                         d.image.pixel(px->x, px->y)[2]).luminance();
+    if (sun_through_window(d.tables, d.tables.patch_centroid[p])) {
+      lit_sum += y;
+      ++lit;
+    } else {
+      shade_sum += y;
+      ++shade;
+    }
+  }
+  ASSERT_GT(lit, 5);
+  ASSERT_GT(shade, 5);
+  EXPECT_GT(lit_sum / lit, 2.0 * (shade_sum / shade));
+}
+
+TEST(Screenshot, JambIsTintedRed) {
+  const Drawn& d = room();
+  const std::uint32_t jamb = material(d.tables, "jamb");
+  int seen = 0;
+  for (std::uint32_t p = 0; p < d.tables.patch_count(); ++p) {
+    if (d.tables.patch_material[p] != jamb) continue;
+    const auto px = visible_pixel(d, p);
+    if (!px) continue;
+    const std::uint8_t* c = d.image.pixel(px->x, px->y);
+    EXPECT_GT(c[0], 2 * c[1]) << "jamb patch " << p;
+    ++seen;
+  }
+  EXPECT_GT(seen, 3);
+}
+
+TEST(Screenshot, WritesAPng) {
+  ScreenshotRequest r;
+  r.file = test::window_room_model().string();
+  r.png = (std::filesystem::path(CA_BINARY_DIR) / "viewer-test-elevation.png").string();
+  r.width = 64;
+  r.height = 48;
+  r.view.kind = ViewKind::ElevationSouth;
+  r.render.quantity = DisplayQuantity::FalseLuminance;
+  std::filesystem::remove(r.png);
+  render_screenshot(r, nullptr);
+  std::ifstream png(r.png, std::ios::binary);
+  char magic[4] = {};
+  png.read(magic, 4);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+}
+
+TEST(Screenshot, MissingFileIsAClearError) {
+  ScreenshotRequest r;
+  r.file = "/nonexistent/room.h5";
+  r.png = "/tmp/unused.png";
+  try {
+    render_screenshot(r, nullptr);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/room.h5: no such file"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Screenshot, NonHdf5FileIsAClearError) {
+  const std::filesystem::path p = std::filesystem::path(CA_BINARY_DIR) / "viewer-test-not-hdf5.h5";
+  std::ofstream(p) << "this is not an HDF5 file\n";
+  ScreenshotRequest r;
+  r.file = p.string();
+  r.png = "/tmp/unused.png";
+  try {
+    render_screenshot(r, nullptr);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos) << e.what();
+  }
+}
+
+TEST(Camera, DefaultPerspectiveLooksAtTheWindowFromInside) {
+  const ModelFile file(test::window_room_model());
+  const Camera c = make_camera(file.tables(), ViewRequest{}, 1.5);
+  // The window is in the south wall (world y < 0 side), the room north of it.
+  EXPECT_GT(c.eye.y, c.target.y + 1.0);
+  EXPECT_NEAR(c.eye.z, c.target.z, 1e-9);
+}
+
+}  // namespace
+}  // namespace ca

@@ -1,0 +1,278 @@
+#include "viewer/gpu_shaders.h"
+
+namespace ca::shaders {
+
+namespace {
+
+std::string prelude(bool fp64) {
+  std::string s = "#version 450\n";
+  s += fp64 ? "#define real double\n#define real3 dvec3\n" : "#define real float\n#define real3 vec3\n";
+  s += R"(layout(local_size_x = 64) in;
+#define LOAD3(b, i) real3(b[3u * (i)], b[3u * (i) + 1u], b[3u * (i) + 2u])
+#define STORE3(b, i, v) { b[3u * (i)] = (v).x; b[3u * (i) + 1u] = (v).y; b[3u * (i) + 2u] = (v).z; }
+struct SkyEntry { uint node; uint monomial; float fraction; };
+struct TermEntry { uint light; uint monomial; float c0; float c1; float c2; };
+struct TransportE { uint target; uint glazing; float f0; float f1; float f2; };
+uniform uint count;  // receivers (or groups) this dispatch covers
+// Dispatches wider than 65535 workgroups spill into y.
+uint invocation() { return gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x; }
+)";
+  return s;
+}
+
+std::string buffer(unsigned binding, const char* access, const char* decl) {
+  return "layout(std430, binding = " + std::to_string(binding) + ") " + access + " buffer B" +
+         std::to_string(binding) + " { " + decl + "; };\n";
+}
+
+}  // namespace
+
+std::string sky_runs(bool fp64) {
+  return prelude(fp64) + buffer(kSkyReceiverRuns, "readonly", "uint sky_receiver_runs[]") +
+         buffer(kSkyRunBegin, "readonly", "uint sky_run_begin[]") +
+         buffer(kSkyEntries, "readonly", "SkyEntry sky_entries[]") +
+         buffer(kNodeMoments, "readonly", "real node_moment[]") +
+         buffer(kNormals, "readonly", "real normals[]") +
+         buffer(kSkyRunSums, "writeonly", "real sky_run_sum[]") + R"(
+uniform real3 sun_direction;
+uniform real sun_normal_lx;
+uniform uint sun_nodes[16];  // the dome nodes holding the sun, leaf to root
+uniform uint sun_node_count;
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  real3 n = LOAD3(normals, i);
+  real sun_cos = dot(n, sun_direction);
+  bool lit = sun_normal_lx > real(0) && sun_cos > real(0);
+  for (uint r = sky_receiver_runs[i]; r < sky_receiver_runs[i + 1u]; ++r) {
+    real sky = real(0), sun = real(0);
+    for (uint e = sky_run_begin[r]; e < sky_run_begin[r + 1u]; ++e) {
+      SkyEntry x = sky_entries[e];
+      // Clamped per entry: a leaf cut by the receiver's horizon must not subtract light.
+      sky += real(x.fraction) * max(real(0), dot(n, LOAD3(node_moment, x.node)));
+      if (lit)
+        for (uint k = 0u; k < sun_node_count; ++k)
+          if (sun_nodes[k] == x.node) { sun += real(x.fraction) * sun_normal_lx * sun_cos; break; }
+    }
+    sky_run_sum[2u * r] = sky;
+    sky_run_sum[2u * r + 1u] = sun;
+  }
+}
+)";
+}
+
+std::string term_runs(bool fp64) {
+  return prelude(fp64) + buffer(kTermGroupRuns, "readonly", "uint term_group_runs[]") +
+         buffer(kTermRunBegin, "readonly", "uint term_run_begin[]") +
+         buffer(kTerms, "readonly", "TermEntry terms[]") +
+         buffer(kLightValues, "readonly", "real light_values[]") +
+         buffer(kTermRunSums, "writeonly", "real run_sum[]") + R"(
+void main() {
+  uint g = invocation();
+  if (g >= count) return;
+  for (uint r = term_group_runs[g]; r < term_group_runs[g + 1u]; ++r) {
+    real3 p = real3(0);
+    for (uint t = term_run_begin[r]; t < term_run_begin[r + 1u]; ++t) {
+      TermEntry x = terms[t];
+      p += real3(x.c0, x.c1, x.c2) * LOAD3(light_values, x.light);
+    }
+    STORE3(run_sum, r, p);
+  }
+}
+)";
+}
+
+std::string combine(bool fp64) {
+  return prelude(fp64) + buffer(kSkyReceiverRuns, "readonly", "uint sky_receiver_runs[]") +
+         buffer(kSkyRunMonomial, "readonly", "uint sky_run_monomial[]") +
+         buffer(kSkyRunSums, "readonly", "real sky_run_sum[]") +
+         buffer(kTermGroupRuns, "readonly", "uint term_group_runs[]") +
+         buffer(kTermRunMonomial, "readonly", "uint term_run_monomial[]") +
+         buffer(kTermRunSums, "readonly", "real run_sum[]") +
+         buffer(kMonomialValues, "readonly", "real mono[]") +
+         buffer(kGroups, "writeonly", "real groups[]") + R"(
+uniform real3 sky_tint;
+uniform real3 sun_tint;
+uniform uint group_count;    // G = D + 1
+uniform uint exact_bounces;  // groups 1..exact come from the transport sweeps
+uniform bool with_terms;     // false: direct sky and sun only (terms still streaming)
+real3 group_sum(uint g) {
+  real3 s = real3(0);
+  for (uint r = term_group_runs[g]; r < term_group_runs[g + 1u]; ++r)
+    s += LOAD3(run_sum, r) * LOAD3(mono, term_run_monomial[r]);
+  return s;
+}
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  real3 h = real3(0);
+  for (uint r = sky_receiver_runs[i]; r < sky_receiver_runs[i + 1u]; ++r)
+    h += (sky_run_sum[2u * r] * sky_tint + sky_run_sum[2u * r + 1u] * sun_tint) *
+         LOAD3(mono, sky_run_monomial[r]);
+  if (with_terms) h += group_sum(i * group_count);
+  STORE3(groups, i * group_count, h);
+  for (uint d = 1u; d < group_count; ++d) {
+    real3 s = with_terms && d > exact_bounces ? group_sum(i * group_count + d) : real3(0);
+    STORE3(groups, i * group_count + d, s);
+  }
+}
+)";
+}
+
+std::string full_pass(bool fp64) {
+  return prelude(fp64) + buffer(kSkyReceiverRuns, "readonly", "uint sky_receiver_runs[]") +
+         buffer(kSkyRunBegin, "readonly", "uint sky_run_begin[]") +
+         buffer(kSkyEntries, "readonly", "SkyEntry sky_entries[]") +
+         buffer(kNodeMoments, "readonly", "real node_moment[]") +
+         buffer(kNormals, "readonly", "real normals[]") +
+         buffer(kTermGroupBegin, "readonly", "uint term_group_begin[]") +
+         buffer(kTerms, "readonly", "TermEntry terms[]") +
+         buffer(kLightValues, "readonly", "real light_values[]") +
+         buffer(kMonomialValues, "readonly", "real mono[]") +
+         buffer(kGroups, "writeonly", "real groups[]") + R"(
+uniform real3 sun_direction;
+uniform real sun_normal_lx;
+uniform uint sun_nodes[16];
+uniform uint sun_node_count;
+uniform real3 sky_tint;
+uniform real3 sun_tint;
+uniform uint group_count;
+uniform uint exact_bounces;
+uniform bool with_terms;
+real3 group_sum(uint g) {
+  real3 s = real3(0);
+  for (uint t = term_group_begin[g]; t < term_group_begin[g + 1u]; ++t) {
+    TermEntry x = terms[t];
+    s += real3(x.c0, x.c1, x.c2) * LOAD3(light_values, x.light) * LOAD3(mono, x.monomial);
+  }
+  return s;
+}
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  real3 n = LOAD3(normals, i);
+  real sun_cos = dot(n, sun_direction);
+  bool lit = sun_normal_lx > real(0) && sun_cos > real(0);
+  real3 sky = real3(0), sun = real3(0);
+  for (uint e = sky_run_begin[sky_receiver_runs[i]]; e < sky_run_begin[sky_receiver_runs[i + 1u]]; ++e) {
+    SkyEntry x = sky_entries[e];
+    real3 mu = LOAD3(mono, x.monomial);
+    sky += real(x.fraction) * max(real(0), dot(n, LOAD3(node_moment, x.node))) * mu;
+    if (lit)
+      for (uint k = 0u; k < sun_node_count; ++k)
+        if (sun_nodes[k] == x.node) { sun += real(x.fraction) * sun_normal_lx * sun_cos * mu; break; }
+  }
+  real3 h = sky * sky_tint + sun * sun_tint;
+  if (with_terms) h += group_sum(i * group_count);
+  STORE3(groups, i * group_count, h);
+  for (uint d = 1u; d < group_count; ++d) {
+    real3 s = with_terms && d > exact_bounces ? group_sum(i * group_count + d) : real3(0);
+    STORE3(groups, i * group_count + d, s);
+  }
+}
+)";
+}
+
+std::string gather(bool fp64) {
+  return prelude(fp64) + buffer(kTransportOffsets, "readonly", "uint transport_offsets[]") +
+         buffer(kTransport, "readonly", "TransportE transport[]") +
+         buffer(kMonomialValues, "readonly", "real mono[]") +
+         buffer(kPatchMaterial, "readonly", "uint patch_material[]") +
+         buffer(kMaterialReflect, "readonly", "real reflect[]") +
+         buffer(kSource, "readonly", "real src[]") +
+         buffer(kGroups, "writeonly", "real dst[]") + R"(
+uniform uint src_stride, src_offset;  // source value of patch j: src[j·stride + offset]
+uniform uint dst_stride, dst_offset;
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  real3 s = real3(0);
+  for (uint k = transport_offsets[i]; k < transport_offsets[i + 1u]; ++k) {
+    TransportE e = transport[k];
+    // Glazing reflects nothing: its `reflect` is 0.
+    real3 b = LOAD3(reflect, patch_material[e.target]) * LOAD3(src, e.target * src_stride + src_offset);
+    s += real3(e.f0, e.f1, e.f2) * LOAD3(mono, e.glazing) * b;
+  }
+  STORE3(dst, i * dst_stride + dst_offset, s);
+}
+)";
+}
+
+std::string reduce_decay(bool fp64) {
+  return prelude(fp64) + buffer(kGroups, "readonly", "real groups[]") +
+         buffer(kNext, "readonly", "real next[]") +
+         buffer(kPatchMaterial, "readonly", "uint patch_material[]") +
+         buffer(kMaterialReflect, "readonly", "real reflect[]") +
+         buffer(kPatchArea, "readonly", "real area[]") +
+         buffer(kPartials, "writeonly", "real partials[]") + R"(
+uniform uint group_count;
+uniform bool use_next;  // the tail sweep ran: last = next, before = S_D
+shared real sums[6][64];
+void main() {
+  uint i = invocation();
+  uint l = gl_LocalInvocationID.x;
+  real3 last = real3(0), before = real3(0);
+  if (i < count) {
+    uint g = i * group_count + group_count - 1u;
+    last = use_next ? LOAD3(next, i) : LOAD3(groups, g);
+    before = use_next ? LOAD3(groups, g) : LOAD3(groups, g - 1u);
+    real3 w = area[i] * LOAD3(reflect, patch_material[i]);
+    last = w * last;
+    before = w * before;
+  }
+  for (uint c = 0u; c < 3u; ++c) { sums[c][l] = last[c]; sums[3u + c][l] = before[c]; }
+  barrier();
+  for (uint half_size = 32u; half_size > 0u; half_size >>= 1u) {
+    if (l < half_size)
+      for (uint k = 0u; k < 6u; ++k) sums[k][l] += sums[k][l + half_size];
+    barrier();
+  }
+  uint wg = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+  if (l == 0u)
+    for (uint k = 0u; k < 6u; ++k) partials[6u * wg + k] = sums[k][0];
+}
+)";
+}
+
+std::string finalise(bool fp64) {
+  return prelude(fp64) + buffer(kGroups, "readonly", "real groups[]") +
+         buffer(kNext, "readonly", "real next[]") +
+         buffer(kIrradiance, "writeonly", "real irradiance[]") +
+         buffer(kPatchMaterial, "readonly", "uint patch_material[]") +
+         buffer(kMaterialReflect, "readonly", "real reflect[]") +
+         buffer(kMaterialExitance, "readonly", "real exitance[]") +
+         buffer(kRadiosity, "writeonly", "real radiosity[]") +
+         buffer(kDisplay, "writeonly", "vec4 display[]") + R"(
+uniform uint group_count;
+uniform bool use_next;
+uniform bool tail;
+uniform real3 q;  // λ² per channel of the tail closure
+uniform bool patches;  // radiosity and display values too
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  uint g0 = i * group_count;
+  real3 total = real3(0);
+  for (uint d = 0u; d < group_count; ++d) total += LOAD3(groups, g0 + d);
+  real3 last = LOAD3(groups, g0 + group_count - 1u);
+  real3 before = group_count >= 2u ? LOAD3(groups, g0 + group_count - 2u) : real3(0);
+  if (use_next) {
+    real3 n = LOAD3(next, i);
+    total += n;
+    before = last;
+    last = n;
+  }
+  if (tail) total += (last + before) * q / (real3(1) - q);
+  STORE3(irradiance, i, total);
+  if (patches) {
+    uint m = patch_material[i];
+    real3 b = LOAD3(reflect, m) * total + LOAD3(exitance, m);
+    STORE3(radiosity, i, b);
+    real lux = real(0.2126) * total.x + real(0.7152) * total.y + real(0.0722) * total.z;
+    display[i] = vec4(vec3(b), float(lux));
+  }
+}
+)";
+}
+
+}  // namespace ca::shaders

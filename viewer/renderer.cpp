@@ -1,0 +1,396 @@
+#include "viewer/renderer.h"
+
+#include <stb/stb_easy_font.h>
+#include <stb/stb_image_write.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "common/error.h"
+
+namespace ca {
+
+namespace {
+
+constexpr unsigned kLocal = 64;
+
+const char* kSmoothShader = R"(#version 450
+layout(local_size_x = 64) in;
+layout(std430, binding = 0) readonly buffer B0 { uint corner_offsets[]; };
+layout(std430, binding = 1) readonly buffer B1 { uint corner_patches[]; };
+layout(std430, binding = 2) readonly buffer B2 { float patch_area[]; };
+layout(std430, binding = 3) readonly buffer B3 { vec4 display[]; };
+layout(std430, binding = 4) writeonly buffer B4 { vec4 corners[]; };
+uniform uint count;
+void main() {
+  uint c = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x;
+  if (c >= count) return;
+  vec4 sum = vec4(0);
+  float w = 0.0;
+  for (uint k = corner_offsets[c]; k < corner_offsets[c + 1u]; ++k) {
+    uint p = corner_patches[k];
+    sum += patch_area[p] * display[p];
+    w += patch_area[p];
+  }
+  corners[c] = w > 0.0 ? sum / w : display[c / 3u];
+}
+)";
+
+const char* kPatchVertex = R"(#version 450
+layout(std430, binding = 0) readonly buffer B0 { float positions[]; };
+layout(std430, binding = 1) readonly buffer B1 { uint triangles[]; };
+layout(std430, binding = 2) readonly buffer B2 { vec4 values[]; };
+uniform mat4 view_projection;
+uniform bool per_corner;
+out vec4 value;
+flat out uint patch_id;
+void main() {
+  uint p = uint(gl_VertexID) / 3u, k = uint(gl_VertexID) % 3u;
+  uint v = triangles[3u * p + k];
+  gl_Position = view_projection * vec4(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u], 1.0);
+  value = per_corner ? values[3u * p + k] : values[p];
+  patch_id = p;
+}
+)";
+
+// Radiance (cd/m² per channel) = radiosity / π; alpha carries the illuminance.
+const char* kPatchFragment = R"(#version 450
+in vec4 value;
+flat in uint patch_id;
+layout(location = 0) out vec4 hdr;
+layout(location = 1) out uint id;
+void main() {
+  hdr = vec4(value.rgb / 3.14159265358979, value.a);
+  id = patch_id;
+}
+)";
+
+const char* kFullScreenVertex = R"(#version 450
+void main() {
+  vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
+  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+
+// The formulas of viewer/tone_map.h.
+const char* kDisplayFragment = R"(#version 450
+uniform sampler2D hdr;
+uniform int quantity;      // 0 colour, 1 false luminance, 2 false illuminance
+uniform float k;           // exposure scale
+uniform float lo, hi;      // false-colour scale
+uniform vec4 legend;       // x0, y0, x1, y1 in window pixels (origin bottom left); x1 < x0: none
+out vec4 colour;
+const vec3 kLuminance = vec3(0.2126, 0.7152, 0.0722);
+vec3 encode(vec3 c) {
+  return mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+}
+vec3 ramp(float t) {
+  const vec3 stops[5] = vec3[5](vec3(0, 0, 1), vec3(0, 1, 1), vec3(0, 1, 0), vec3(1, 1, 0), vec3(1, 0, 0));
+  float x = clamp(t, 0.0, 1.0) * 4.0;
+  int i = min(3, int(x));
+  return mix(stops[i], stops[i + 1], x - float(i));
+}
+float scale(float v) { return v > 0.0 ? log(v / lo) / log(hi / lo) : 0.0; }
+void main() {
+  vec2 p = gl_FragCoord.xy;
+  if (legend.z > legend.x && p.x >= legend.x && p.x < legend.z && p.y >= legend.y && p.y < legend.w) {
+    bool border = p.x < legend.x + 1.0 || p.x >= legend.z - 1.0 || p.y < legend.y + 1.0 || p.y >= legend.w - 1.0;
+    colour = vec4(border ? vec3(0.0) : encode(ramp((p.y - legend.y) / (legend.w - legend.y))), 1.0);
+    return;
+  }
+  vec4 v = texelFetch(hdr, ivec2(p), 0);
+  if (v.a < 0.0) { colour = vec4(0.2, 0.2, 0.22, 1.0); return; }  // background
+  if (quantity == 0) {
+    vec3 c = k * max(v.rgb, vec3(0.0));
+    float y = dot(c, kLuminance);
+    vec3 m = y > 0.0 ? c / (1.0 + y) : vec3(0.0);
+    colour = vec4(encode(clamp(m, 0.0, 1.0)), 1.0);
+  } else {
+    float q = quantity == 1 ? dot(v.rgb, kLuminance) : v.a;
+    colour = vec4(encode(ramp(scale(q))), 1.0);
+  }
+}
+)";
+
+const char* kTextVertex = R"(#version 450
+layout(location = 0) in vec2 position;  // pixels, origin top left
+layout(location = 1) in vec4 tint;
+uniform vec2 size;
+out vec4 c;
+void main() {
+  gl_Position = vec4(position.x / size.x * 2.0 - 1.0, 1.0 - position.y / size.y * 2.0, 0.0, 1.0);
+  c = tint;
+}
+)";
+
+const char* kTextFragment = R"(#version 450
+in vec4 c;
+out vec4 colour;
+void main() { colour = c; }
+)";
+
+std::string label(double v, const char* unit) {
+  char text[64];
+  std::snprintf(text, sizeof text, v >= 1 ? "%.0f %s" : "%.2g %s", v, unit);
+  return text;
+}
+
+// Per patch corner: the patches around its vertex with the same material and a normal
+// within 30° (creases stay sharp), the patch itself included.
+void corner_lists(const Model& m, std::vector<std::uint32_t>* offsets, std::vector<std::uint32_t>* patches) {
+  std::vector<std::vector<std::uint32_t>> around(m.vertices.size());
+  for (std::uint32_t p = 0; p < m.patch_count(); ++p)
+    for (std::uint32_t v : m.patch_vertices[p]) around[v].push_back(p);
+  const double cos_limit = std::cos(30 * kDegree);
+  offsets->assign(1, 0);
+  for (std::uint32_t p = 0; p < m.patch_count(); ++p)
+    for (std::uint32_t v : m.patch_vertices[p]) {
+      for (std::uint32_t q : around[v])
+        if (m.patch_material[q] == m.patch_material[p] &&
+            glm::dot(m.patch_normal[q], m.patch_normal[p]) >= cos_limit)
+          patches->push_back(q);
+      offsets->push_back(static_cast<std::uint32_t>(patches->size()));
+    }
+}
+
+}  // namespace
+
+DisplayQuantity parse_display_quantity(const std::string& name) {
+  if (name == "colour") return DisplayQuantity::Colour;
+  if (name == "luminance") return DisplayQuantity::FalseLuminance;
+  if (name == "illuminance") return DisplayQuantity::FalseIlluminance;
+  throw InputError("--false-colour: \"" + name + "\" is not one of colour, luminance, illuminance");
+}
+
+struct Renderer::Impl {
+  const Model& tables;
+  const GpuEvaluator& evaluator;
+  Vec3 origin;
+  std::uint32_t patches = 0;
+  gl::Buffer positions, triangles, corner_offsets, corner_patches, areas, corners;
+  gl::Program smooth, patch_program, display_program, text_program;
+  gl::VertexArray empty_vao, text_vao;
+
+  Impl(const Model& t, const GpuEvaluator& e) : tables(t), evaluator(e) {
+    patches = static_cast<std::uint32_t>(t.patch_count());
+    Vec3 lo(1e300), hi(-1e300);
+    for (const Vec3& v : t.vertices) {
+      lo = glm::min(lo, v);
+      hi = glm::max(hi, v);
+    }
+    origin = t.vertices.empty() ? Vec3(0) : (lo + hi) * 0.5;
+    std::vector<float> pos;
+    for (const Vec3& v : t.vertices)
+      for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(v[k] - origin[k]));
+    positions = gl::Buffer(pos.size() * 4, pos.data());
+    std::vector<std::uint32_t> tri;
+    for (const auto& p : t.patch_vertices) tri.insert(tri.end(), p.begin(), p.end());
+    triangles = gl::Buffer(tri.size() * 4, tri.data());
+    std::vector<std::uint32_t> off, list;
+    corner_lists(t, &off, &list);
+    corner_offsets = gl::Buffer(off.size() * 4, off.data());
+    corner_patches = gl::Buffer(list.size() * 4, list.data());
+    std::vector<float> a(t.patch_area.begin(), t.patch_area.end());
+    areas = gl::Buffer(a.size() * 4, a.data());
+    corners = gl::Buffer(std::size_t{3} * patches * 16);
+    smooth = gl::Program::compute(kSmoothShader);
+    patch_program = gl::Program::graphics(kPatchVertex, kPatchFragment);
+    display_program = gl::Program::graphics(kFullScreenVertex, kDisplayFragment);
+    text_program = gl::Program::graphics(kTextVertex, kTextFragment);
+  }
+
+  void smooth_corners() {
+    const std::uint32_t n = 3 * patches;
+    if (n == 0) return;
+    corner_offsets.bind_storage(0);
+    corner_patches.bind_storage(1);
+    areas.bind_storage(2);
+    evaluator.patch_display().bind_storage(3);
+    corners.bind_storage(4);
+    CA_GL(glProgramUniform1ui(smooth.id(), smooth.uniform("count"), n));
+    smooth.use();
+    const std::uint32_t groups = (n + kLocal - 1) / kLocal;
+    const std::uint32_t x = std::min<std::uint32_t>(groups, 65535);
+    CA_GL(glDispatchCompute(x, (groups + x - 1) / x, 1));
+    CA_GL(glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT));
+  }
+
+  // Luminance (cd/m²) or illuminance (lx) per patch, from the display values.
+  std::vector<double> patch_values(bool illuminance) const {
+    std::vector<float> d(4 * std::size_t{patches});
+    evaluator.patch_display().download(0, d.size() * 4, d.data());
+    std::vector<double> v(patches);
+    for (std::size_t i = 0; i < patches; ++i)
+      v[i] = illuminance ? d[4 * i + 3] : Rgb(d[4 * i], d[4 * i + 1], d[4 * i + 2]).luminance() / kPi;
+    return v;
+  }
+
+  void draw_text(const std::vector<std::pair<glm::vec2, std::string>>& labels, int width, int height) {
+    // stb_easy_font: quads of 4 vertices {x, y, z, rgba8}; drawn twice, shadow first.
+    std::vector<float> tris;
+    for (int pass = 0; pass < 2; ++pass)
+      for (const auto& [at, text] : labels) {
+        std::vector<char> buffer(text.size() * 270 + 64);
+        std::string copy = text;
+        unsigned char colour[4] = {255, 255, 255, 255};
+        const float scale = 2;
+        const int quads = stb_easy_font_print(0, 0, copy.data(), colour, buffer.data(), static_cast<int>(buffer.size()));
+        const float* q = reinterpret_cast<const float*>(buffer.data());
+        const float shade = pass == 0 ? 0.0f : 1.0f;
+        const float shift = pass == 0 ? 1.5f : 0.0f;
+        for (int i = 0; i < quads; ++i) {
+          const int order[6] = {0, 1, 2, 0, 2, 3};
+          for (int k : order) {
+            const float* v = q + 4 * (4 * i + k);
+            tris.insert(tris.end(), {at.x + scale * v[0] + shift, at.y + scale * v[1] + shift, shade, shade, shade, 1});
+          }
+        }
+      }
+    if (tris.empty()) return;
+    gl::Buffer vertices(tris.size() * 4, tris.data());
+    CA_GL(glVertexArrayVertexBuffer(text_vao.id(), 0, vertices.id(), 0, 6 * sizeof(float)));
+    CA_GL(glEnableVertexArrayAttrib(text_vao.id(), 0));
+    CA_GL(glEnableVertexArrayAttrib(text_vao.id(), 1));
+    CA_GL(glVertexArrayAttribFormat(text_vao.id(), 0, 2, GL_FLOAT, GL_FALSE, 0));
+    CA_GL(glVertexArrayAttribFormat(text_vao.id(), 1, 4, GL_FLOAT, GL_FALSE, 2 * sizeof(float)));
+    CA_GL(glVertexArrayAttribBinding(text_vao.id(), 0, 0));
+    CA_GL(glVertexArrayAttribBinding(text_vao.id(), 1, 0));
+    text_program.use();
+    CA_GL(glProgramUniform2f(text_program.id(), text_program.uniform("size"), float(width), float(height)));
+    CA_GL(glBindVertexArray(text_vao.id()));
+    CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size() / 6)));
+  }
+};
+
+Renderer::Renderer(const Model& tables, const GpuEvaluator& evaluator)
+    : impl_(std::make_unique<Impl>(tables, evaluator)) {}
+
+Renderer::~Renderer() = default;
+
+Image Renderer::render(const Camera& camera_in, int width, int height, const RenderSettings& settings,
+                       RenderInfo* info) {
+  Impl& m = *impl_;
+  if (width < 16 || height < 16 || width > 16384 || height > 16384)
+    throw InputError("--size: " + std::to_string(width) + "x" + std::to_string(height) +
+                     " is outside 16x16 .. 16384x16384");
+  Camera camera = camera_in;
+  camera.origin = m.origin;
+  const bool smooth = settings.shading == Shading::Smooth;
+  if (smooth) m.smooth_corners();
+
+  // Exposure or false-colour scale, from the patches.
+  RenderInfo local;
+  RenderInfo& out = info ? *info : local;
+  const bool false_colour = settings.quantity != DisplayQuantity::Colour;
+  const std::vector<double> values = m.patch_values(settings.quantity == DisplayQuantity::FalseIlluminance);
+  if (false_colour) {
+    false_colour_range(values, m.tables.patch_area, &out.false_lo, &out.false_hi);
+    if (settings.false_lo) out.false_lo = *settings.false_lo;
+    if (settings.false_hi) out.false_hi = *settings.false_hi;
+    if (!(out.false_lo > 0 && out.false_hi > out.false_lo))
+      throw InputError("--false-range: needs 0 < LO < HI");
+  } else {
+    out.ev = choose_ev(settings.exposure, values, m.tables.patch_area);
+  }
+
+  // Pass 1: radiance and patch ids.
+  gl::Texture2D hdr(GL_RGBA32F, width, height), ids(GL_R32UI, width, height), depth(GL_DEPTH_COMPONENT32F, width, height);
+  gl::Framebuffer scene;
+  scene.attach(GL_COLOR_ATTACHMENT0, hdr);
+  scene.attach(GL_COLOR_ATTACHMENT1, ids);
+  scene.attach(GL_DEPTH_ATTACHMENT, depth);
+  const GLenum draw_buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  CA_GL(glNamedFramebufferDrawBuffers(scene.id(), 2, draw_buffers));
+  scene.check_complete();
+  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene.id()));
+  CA_GL(glViewport(0, 0, width, height));
+  const float background[4] = {0, 0, 0, -1};
+  const GLuint no_patch[4] = {RenderInfo::kNoPatch, 0, 0, 0};
+  const float far_depth = 1;
+  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_COLOR, 0, background));
+  CA_GL(glClearNamedFramebufferuiv(scene.id(), GL_COLOR, 1, no_patch));
+  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_DEPTH, 0, &far_depth));
+  CA_GL(glEnable(GL_DEPTH_TEST));
+  CA_GL(glDepthFunc(GL_LESS));
+  // Patches are counter-clockwise seen from their front; the back of a wall is not drawn,
+  // so the plan looks through the ceiling and an elevation through nothing that faces away.
+  CA_GL(glEnable(GL_CULL_FACE));
+  CA_GL(glCullFace(GL_BACK));
+  CA_GL(glFrontFace(GL_CCW));
+  m.positions.bind_storage(0);
+  m.triangles.bind_storage(1);
+  (smooth ? m.corners : m.evaluator.patch_display()).bind_storage(2);
+  const glm::mat4 vp(camera.view_projection(double(width) / height));
+  CA_GL(glProgramUniformMatrix4fv(m.patch_program.id(), m.patch_program.uniform("view_projection"), 1, GL_FALSE, &vp[0][0]));
+  CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("per_corner"), smooth ? 1 : 0));
+  m.patch_program.use();
+  CA_GL(glBindVertexArray(m.empty_vao.id()));
+  CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
+  CA_GL(glDisable(GL_DEPTH_TEST));
+  CA_GL(glDisable(GL_CULL_FACE));
+
+  // Pass 2: display values (and the legend bar), then the legend's labels.
+  gl::Texture2D ldr(GL_RGBA8, width, height);
+  gl::Framebuffer display;
+  display.attach(GL_COLOR_ATTACHMENT0, ldr);
+  display.check_complete();
+  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, display.id()));
+  const gl::Program& d = m.display_program;
+  CA_GL(glBindTextureUnit(0, hdr.id()));
+  CA_GL(glProgramUniform1i(d.id(), d.uniform("hdr"), 0));
+  CA_GL(glProgramUniform1i(d.id(), d.uniform("quantity"), static_cast<int>(settings.quantity)));
+  CA_GL(glProgramUniform1f(d.id(), d.uniform("k"), static_cast<float>(exposure_scale_of_ev(out.ev))));
+  CA_GL(glProgramUniform1f(d.id(), d.uniform("lo"), static_cast<float>(out.false_lo)));
+  CA_GL(glProgramUniform1f(d.id(), d.uniform("hi"), static_cast<float>(out.false_hi)));
+  const bool legend = false_colour && settings.legend;
+  const float bar_w = std::max(12.0f, 0.03f * float(width)), margin = 0.05f * float(height);
+  const float x0 = float(width) - bar_w - 130, y0 = margin, y1 = float(height) - margin;
+  const float rect[4] = {x0, y0, legend ? x0 + bar_w : x0 - 1, y1};
+  CA_GL(glProgramUniform4fv(d.id(), d.uniform("legend"), 1, rect));
+  d.use();
+  CA_GL(glBindVertexArray(m.empty_vao.id()));
+  CA_GL(glDrawArrays(GL_TRIANGLES, 0, 3));
+  if (legend) {
+    const char* unit = settings.quantity == DisplayQuantity::FalseIlluminance ? "lx" : "cd/m2";
+    std::vector<std::pair<glm::vec2, std::string>> labels;
+    const double decades = std::log10(out.false_hi / out.false_lo);
+    const int steps = std::max(1, static_cast<int>(std::round(decades)));
+    for (int s = 0; s <= steps; ++s) {
+      const double t = double(s) / steps;
+      const double v = out.false_lo * std::pow(out.false_hi / out.false_lo, t);
+      const float y_up = y0 + float(t) * (y1 - y0);
+      labels.push_back({{x0 + bar_w + 6, float(height) - y_up - 7}, label(v, unit)});
+    }
+    m.draw_text(labels, width, height);
+  }
+
+  Image image;
+  image.width = width;
+  image.height = height;
+  image.rgba.resize(4 * std::size_t(width) * height);
+  std::vector<std::uint8_t> rows(image.rgba.size());
+  CA_GL(glPixelStorei(GL_PACK_ALIGNMENT, 1));
+  CA_GL(glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rows.data()));
+  const std::size_t stride = 4 * std::size_t(width);
+  for (int y = 0; y < height; ++y)  // GL's first row is the bottom one
+    std::copy_n(rows.data() + (height - 1 - y) * stride, stride, image.rgba.data() + y * stride);
+  if (info) {
+    std::vector<std::uint32_t> flipped(std::size_t(width) * height);
+    info->patch_ids.resize(flipped.size());
+    CA_GL(glGetTextureImage(ids.id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                            static_cast<GLsizei>(flipped.size() * 4), flipped.data()));
+    for (int y = 0; y < height; ++y)
+      std::copy_n(flipped.data() + std::size_t(height - 1 - y) * width, width,
+                  info->patch_ids.data() + std::size_t(y) * width);
+  }
+  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, 0));
+  return image;
+}
+
+void write_png(const Image& image, const std::string& path) {
+  if (stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(), 4 * image.width) == 0)
+    throw InputError("--screenshot: cannot write PNG \"" + path + "\"");
+}
+
+}  // namespace ca

@@ -1,0 +1,70 @@
+// Draws the evaluated patches (design §9): per-vertex smooth colours (each patch corner the
+// area-weighted average of the patches around that vertex with the same material and a
+// normal within 30°, so creases stay sharp) or flat per patch; then exposure, the tone
+// curve and sRGB (viewer/tone_map.h), or false colour of luminance or illuminance with a
+// legend bar drawn into the image. Works in any current GL 4.5 context (headless EGL here,
+// a GLFW window later); draws into its own framebuffers and hands back the pixels.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/model.h"
+#include "viewer/camera.h"
+#include "viewer/gl.h"
+#include "viewer/gpu_evaluator.h"
+#include "viewer/tone_map.h"
+
+namespace ca {
+
+enum class Shading { Smooth, Flat };
+enum class DisplayQuantity { Colour, FalseLuminance, FalseIlluminance };
+
+// "colour", "luminance", "illuminance"; InputError otherwise.
+DisplayQuantity parse_display_quantity(const std::string& name);
+
+struct RenderSettings {
+  Shading shading = Shading::Smooth;
+  DisplayQuantity quantity = DisplayQuantity::Colour;
+  ExposureSetting exposure;
+  std::optional<double> false_lo, false_hi;  // cd/m² or lx; default from the patches
+  bool legend = true;                        // with false colour
+};
+
+// 8-bit RGBA, top row first.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgba;
+  const std::uint8_t* pixel(int x, int y) const { return &rgba[4 * (std::size_t(y) * width + x)]; }
+};
+
+struct RenderInfo {
+  double ev = 0;                     // the exposure used (colour)
+  double false_lo = 0, false_hi = 0; // the scale used (false colour)
+  std::vector<std::uint32_t> patch_ids;  // per pixel, top row first; kNoPatch where none
+  static constexpr std::uint32_t kNoPatch = 0xffffffffu;
+};
+
+class Renderer {
+ public:
+  // Uploads the geometry of `tables` (vertices relative to `origin`); draws what `evaluator`
+  // last evaluated.
+  Renderer(const Model& tables, const GpuEvaluator& evaluator);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  Image render(const Camera& camera, int width, int height, const RenderSettings& settings,
+               RenderInfo* info = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Writes an Image as PNG (stb_image_write). InputError naming the path on failure.
+void write_png(const Image& image, const std::string& path);
+
+}  // namespace ca
