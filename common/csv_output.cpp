@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <ostream>
 
 #include "common/error.h"
 
@@ -61,6 +62,14 @@ void write_sensor_csv(const std::filesystem::path& path, const Model& model, con
                  h.luminance());
     }
   });
+}
+
+void write_outputs(const Model& model, const Evaluation& e, const std::filesystem::path& patch_csv,
+                   const std::filesystem::path& sensor_csv, std::ostream& out) {
+  if (!patch_csv.empty()) write_patch_csv(patch_csv, model, e);
+  if (!sensor_csv.empty()) write_sensor_csv(sensor_csv, model, e);
+  for (std::size_t s = 0; s < model.sensors.size(); ++s)
+    out << "sensor " << model.sensors[s].name << ": " << e.sensor_irradiance[s].luminance() << " lx\n";
 }
 
 }  // namespace ca

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <iosfwd>
 
 #include "common/evaluator.h"
 #include "common/model.h"
@@ -14,5 +15,10 @@ namespace ca {
 void write_patch_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e);
 // sensor, x, y, z, nx, ny, nz, E_r, E_g, E_b, illuminance_lx
 void write_sensor_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e);
+
+// What both ca-eval and ca-reference do with a result: the CSV files that were asked for
+// (empty path: none) and one "sensor NAME: E lx" line per sensor on `out`.
+void write_outputs(const Model& model, const Evaluation& e, const std::filesystem::path& patch_csv,
+                   const std::filesystem::path& sensor_csv, std::ostream& out);
 
 }  // namespace ca

@@ -1,5 +1,7 @@
 #include "common/obj_reader.h"
 
+#include "common/json_reader.h"  // quote()
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -125,15 +127,6 @@ std::optional<double> parse_double(std::string_view s) {
   if (ec == std::errc::result_out_of_range) return std::strtod(std::string(s).c_str(), nullptr);
   if (ec != std::errc()) return std::nullopt;
   return value;
-}
-
-std::string quote(std::string_view s) {
-  std::string out;  // appended, not "\"" + s + "\"", which trips GCC 12's -Wrestrict
-  out.reserve(s.size() + 2);
-  out += '"';
-  out += s;
-  out += '"';
-  return out;
 }
 
 // Statements that carry nothing we use and need no comment.

@@ -32,10 +32,7 @@ int main(int argc, char** argv) {
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::cerr << "ca-eval: " << ca::describe(lighting) << "; " << model.patch_count()
               << " patches evaluated in " << ms << " ms\n";
-    if (!out_csv.empty()) ca::write_patch_csv(out_csv, model, e);
-    if (!sensors_csv.empty()) ca::write_sensor_csv(sensors_csv, model, e);
-    for (std::size_t s = 0; s < model.sensors.size(); ++s)
-      std::cout << "sensor " << model.sensors[s].name << ": " << e.sensor_irradiance[s].luminance() << " lx\n";
+    ca::write_outputs(model, e, out_csv, sensors_csv, std::cout);
     return 0;
   } catch (const ca::InputError& e) {
     std::cerr << "ca-eval: " << e.what() << "\n";

@@ -34,10 +34,7 @@ int main(int argc, char** argv) {
     std::cerr << "ca-reference: " << ca::describe(lighting) << "; " << stats.iterations
               << " sweeps, last change " << stats.last_change << ", " << ms << " ms\n";
     if (!stats.converged) std::cerr << "ca-reference: warning: not converged to " << options.tolerance << "\n";
-    if (!out_csv.empty()) ca::write_patch_csv(out_csv, model, e);
-    if (!sensors_csv.empty()) ca::write_sensor_csv(sensors_csv, model, e);
-    for (std::size_t s = 0; s < model.sensors.size(); ++s)
-      std::cout << "sensor " << model.sensors[s].name << ": " << e.sensor_irradiance[s].luminance() << " lx\n";
+    ca::write_outputs(model, e, out_csv, sensors_csv, std::cout);
     return 0;
   } catch (const ca::InputError& e) {
     std::cerr << "ca-reference: " << e.what() << "\n";
