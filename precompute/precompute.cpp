@@ -29,9 +29,12 @@ namespace ca {
 PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
   PrecomputeSettings s;
   s.preset = name;
+  // Every preset evaluates all its bounces exactly from the transport rows: measured, that
+  // is more accurate than the transfer-level symbolic bounces (docs/method.md), and it
+  // makes the precompute faster and the file smaller.
   if (name == "draft") {
-    s.bounces = 3;
-    s.exact_bounces = 1;
+    s.bounces = 4;
+    s.exact_bounces = 4;
     s.tolerance = 1e-3;
     s.rays = 64;
     s.sky_level = 5;
@@ -42,8 +45,8 @@ PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
   } else if (name == "default") {
     // The defaults of the struct.
   } else if (name == "final") {
-    s.bounces = 6;
-    s.exact_bounces = 4;
+    s.bounces = 12;
+    s.exact_bounces = 12;
     s.tolerance = 1e-5;
     s.rays = 512;
     s.sky_level = 6;
@@ -63,9 +66,11 @@ void PrecomputeSettings::validate() const {
   };
   require(!patch_size || (std::isfinite(*patch_size) && *patch_size > 0),
           "--patch-size: must be a positive length in metres");
-  require(bounces >= 0 && bounces <= Monomial::kMaxDegree,
-          "--bounces: must be 0.." + std::to_string(Monomial::kMaxDegree) +
-              " (the monomial degree limit)");
+  // Symbolic bounces raise the monomial degree by one each; exact ones do not.
+  require(bounces >= 0 && bounces <= 64, "--bounces: must be 0..64");
+  require(bounces - std::min(exact_bounces, bounces) <= Monomial::kMaxDegree,
+          "--bounces: at most " + std::to_string(Monomial::kMaxDegree) +
+              " symbolic bounces beyond the exact ones (the monomial degree limit)");
   require(std::isfinite(tolerance) && tolerance >= 0 && tolerance < 1,
           "--tolerance: must be in [0, 1)");
   require(rays >= 1 && rays <= (1 << 20), "--rays: must be 1..1048576");
@@ -634,6 +639,9 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   t0 = Clock::now();
   ExchangeSettings exchange_settings;
   exchange_settings.max_bounces = settings.auto_bounces && settings.bounces == 0 ? Monomial::kMaxDegree : settings.bounces;
+  // Every bounce exact: no symbolic bounce is stored, so only bounce 0 is formed.
+  const bool all_exact = !settings.auto_bounces && settings.exact_bounces >= settings.bounces;
+  if (all_exact) exchange_settings.max_bounces = 0;
   exchange_settings.auto_depth = settings.auto_bounces;
   exchange_settings.tolerance = settings.tolerance;
   exchange_settings.threads = settings.threads;
@@ -688,7 +696,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   Equations& eq = model.equations;
   eq.sky_leaf_level = settings.sky_level;
   eq.transfer_level = settings.transfer_level;
-  eq.exact_bounces = std::min(settings.exact_bounces, exchanged.stats.bounces);
+  eq.exact_bounces = all_exact ? settings.bounces : std::min(settings.exact_bounces, exchanged.stats.bounces);
   eq.variables = vars.variables;
   std::unordered_map<std::uint64_t, std::uint32_t> monomial_index;
   for (auto& [key, id] : monomial_ids) {
@@ -703,7 +711,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     eq.lights.push_back(layout.variable(l));
   }
 
-  const int groups = exchanged.stats.bounces + 1;
+  const int groups = all_exact ? settings.bounces + 1 : exchanged.stats.bounces + 1;
   auto assemble = [&](const std::vector<ReceiverDirectLight>& d,
                       const std::vector<std::vector<SymbolicSum>>& bounces,
                       const std::vector<TransferRow>& rows, ReceiverEquations* out,
@@ -720,6 +728,10 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
       }
       out->sky_offsets.push_back(out->sky_entries.size());
       for (int k = 0; k < groups; ++k) {
+        if (static_cast<std::size_t>(k) >= bounces[i].size()) {  // exact bounces not formed
+          out->term_offsets.push_back(out->terms.size());
+          continue;
+        }
         for (const SymbolicTerm& t : bounces[i][static_cast<std::size_t>(k)]) {
           if (!stored(static_cast<std::size_t>(k), t.light)) continue;
           out->terms.push_back({light_index[t.light], monomial_index.at(t.monomial.key()),
@@ -765,7 +777,8 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   report["terms_per_patch"] = term_statistics(share.gather(term_counts(eq.patches)));
   report["terms_per_sensor"] = term_statistics(share.gather(term_counts(eq.sensors)));
   report["sky_entries"] = share.sum(eq.patches.sky_entries.size() + eq.sensors.sky_entries.size());
-  report["bounces"] = exchanged.stats.bounces;
+  report["bounces"] = groups - 1;
+  report["exact_bounces"] = eq.exact_bounces;
   report["bounce_energy"] = exchanged.stats.bounce_energy;
   report["pruned_energy_fraction"] = exchanged.stats.pruned_fraction;
   report["terms_pruned"] = exchanged.stats.terms_pruned;

@@ -21,7 +21,7 @@ namespace ca {
 struct PrecomputeSettings {
   std::string preset = "default";
   std::optional<double> patch_size;  // m; overrides the scene's global size
-  int bounces = 4;                   // D; 0 with auto_bounces: as deep as the tolerance needs
+  int bounces = 8;                   // D; 0 with auto_bounces: as deep as the tolerance needs
   bool auto_bounces = false;
   double tolerance = 1e-4;           // relative term tolerance
   int rays = 256;                    // form-factor rays per patch
@@ -30,7 +30,8 @@ struct PrecomputeSettings {
   int sample_points = 4;             // points per patch for direct light (1, 4, 16)
   int sensor_rays = 4;               // rays per sky leaf for a sensor
   int ground_level = 4;              // dome level for the ground's visibility
-  int exact_bounces = 2;             // bounces evaluated from the transport rows (Equations)
+  int exact_bounces = 8;             // bounces evaluated from the transport rows (Equations);
+                                     // fewer than D stores bounces exact+1..D as terms
   int threads = 0;                   // 0: all hardware threads
   std::uint64_t seed = 0x5eed;
 

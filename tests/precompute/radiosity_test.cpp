@@ -98,6 +98,23 @@ TEST_P(Furnace, RadiosityMatchesClosedFormWithTailClosure) {
 
 INSTANTIATE_TEST_SUITE_P(Reflectances, Furnace, ::testing::Values(0.0, 0.5, 0.9, 0.99));
 
+TEST(FurnaceSymbolic, StoredBouncesAndTailStayExact) {
+  // The same closed form through the symbolic path: bounce 1 exact, bounces 2..4 stored
+  // as terms, then the closure.
+  PrecomputeSettings s = quick();
+  s.patch_size = 0.5;
+  s.bounces = 4;
+  s.exact_bounces = 1;
+  const Model model = precompute(example("furnace"), s);
+  ASSERT_EQ(model.equations.exact_bounces, 1);
+  ASSERT_GT(model.equations.patches.terms.size(), model.patch_count());
+  const MaterialState m = with_reflectance(model, 0.9);
+  const Solved solved = solve(model, m, daylight(5, 45, 180));
+  const double expected = model.materials[0].exitance.g / (1 - 0.9);
+  for (std::size_t i = 0; i < model.patch_count(); ++i)
+    ASSERT_NEAR(solved.symbolic.patch_radiosity[i].g, expected, 0.005 * expected) << "patch " << i;
+}
+
 // --- energy
 
 TEST(Energy, ZeroReflectanceMakesSymbolicAndExactIdentical) {
@@ -193,20 +210,15 @@ void expect_symbolic_matches_exact(const std::string& scene, const std::string& 
               scene.c_str(), preset.c_str(), worst, worst_total);
 }
 
-// Disabled: the bounds of issue 4 are not met yet. The sun folded into the transfer-level
-// sky nodes misplaces sunlight between surfaces of different colour, and with saturated,
-// bright random materials the symbolic bounces after the exact ones are off by up to 30 % in
-// one channel (measured: max ΔE00 2–7 on the window room; docs/method.md, issue 4's note).
-// Run them with --gtest_also_run_disabled_tests.
-TEST(SymbolicVsExact, DISABLED_WindowRoomDefaultPreset) {
+TEST(SymbolicVsExact, WindowRoomDefaultPreset) {
   expect_symbolic_matches_exact("window-room", "default", {1.0, 0.01});
 }
 
-TEST(SymbolicVsExact, DISABLED_CornellBoxDefaultPreset) {
+TEST(SymbolicVsExact, CornellBoxDefaultPreset) {
   expect_symbolic_matches_exact("cornell-box", "default", {1.0, 0.01});
 }
 
-TEST(SymbolicVsExact, DISABLED_WindowRoomFinalPreset) {
+TEST(SymbolicVsExact, WindowRoomFinalPreset) {
   expect_symbolic_matches_exact("window-room", "final", {0.3, 0.01});
 }
 
