@@ -22,8 +22,7 @@ int main(int argc, char** argv) {
   try {
     const ca::Model model = ca::read_model(file);
     const ca::MaterialState materials = request.material_state(model);
-    const ca::SkyDome dome(model.equations.sky_leaf_level);
-    const ca::LightState light = ca::make_light_state(model, dome, request.daylight(model), materials);
+    const ca::LightState light = ca::make_light_state(model, request.daylight(model), materials);
     ca::EvaluationOptions options;
     options.tail_closure = !request.no_tail;
     using Clock = std::chrono::steady_clock;

@@ -98,6 +98,11 @@ LightState make_light_state(const Model& model, const SkyDome& dome, const Dayli
   return light;
 }
 
+LightState make_light_state(const Model& model, const Daylight& daylight,
+                            const MaterialState& materials) {
+  return make_light_state(model, SkyDome(model.equations.sky_leaf_level), daylight, materials);
+}
+
 Rgb direct_sky_and_sun(const ReceiverEquations& eq, std::size_t i, const Vec3& normal,
                        const LightState& light, const std::vector<Rgb>& monomial_values) {
   double sky[3] = {0, 0, 0};

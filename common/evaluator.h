@@ -54,6 +54,10 @@ struct LightState {
 
 LightState make_light_state(const Model& model, const SkyDome& dome, const Daylight& daylight,
                             const MaterialState& materials);
+// The same with the dome of the model's leaf level made here (one-off evaluations; keep a
+// dome for repeated ones).
+LightState make_light_state(const Model& model, const Daylight& daylight,
+                            const MaterialState& materials);
 
 struct EvaluationOptions {
   bool tail_closure = true;  // close the series geometrically after the last bounce

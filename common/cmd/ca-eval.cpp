@@ -24,8 +24,7 @@ int main(int argc, char** argv) {
     const ca::MaterialState materials = request.material_state(model);
     const ca::Daylight lighting = request.daylight(model);
     const auto t0 = std::chrono::steady_clock::now();
-    const ca::SkyDome dome(model.equations.sky_leaf_level);
-    const ca::LightState light = ca::make_light_state(model, dome, lighting, materials);
+    const ca::LightState light = ca::make_light_state(model, lighting, materials);
     ca::EvaluationOptions options;
     options.tail_closure = !request.no_tail;
     const ca::Evaluation e = ca::evaluate(model, materials, light, options);

@@ -26,8 +26,7 @@ int main(int argc, char** argv) {
     const ca::MaterialState materials = request.material_state(model);
     const ca::Daylight lighting = request.daylight(model);
     const auto t0 = std::chrono::steady_clock::now();
-    const ca::SkyDome dome(model.equations.sky_leaf_level);
-    const ca::LightState light = ca::make_light_state(model, dome, lighting, materials);
+    const ca::LightState light = ca::make_light_state(model, lighting, materials);
     ca::ReferenceStats stats;
     const ca::Evaluation e = ca::reference_solve(model, materials, light, options, &stats);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
