@@ -127,13 +127,14 @@ struct TreeWalk {
     bool all_blocked = true, all_same_uniform = !straddles;
     for (const Result& r : results) {
       all_blocked = all_blocked && r.state == State::Blocked;
-      all_same_uniform = all_same_uniform && r.state == State::Uniform &&
-                         r.glazing == results[0].glazing;
+      all_same_uniform =
+          all_same_uniform && r.state == State::Uniform && r.glazing == results[0].glazing;
     }
     if (all_blocked) return {};
     if (all_same_uniform) return {State::Uniform, results[0].glazing};
     for (int k = 0; k < 4; ++k)
-      if (results[k].state == State::Uniform) out->push_back({children[k], results[k].glazing, 1.0});
+      if (results[k].state == State::Uniform)
+        out->push_back({children[k], results[k].glazing, 1.0});
     return {State::Mixed, {}};
   }
 };
@@ -196,9 +197,11 @@ DirectLight::DirectLight(const RayScene& scene, const PatchMesh& mesh, const Sky
                          std::vector<PointLightSource> point_lights,
                          const std::function<MaterialId(PatchId)>& emitter_material,
                          const DirectLightSettings& settings)
-    : scene_(scene), mesh_(mesh), dome_(dome), lights_(std::move(point_lights)),
+    : scene_(scene),
+      mesh_(mesh),
+      dome_(dome),
+      lights_(std::move(point_lights)),
       settings_(settings) {
-  CA_CHECK(settings.ground_level >= 0 && settings.ground_level <= dome.leaf_level());
   for (std::uint32_t i = 0; i < mesh.size(); ++i) {
     const MaterialId m = emitter_material(PatchId(i));
     if (m.valid()) emitter_patches_.emplace_back(PatchId(i), m);
@@ -237,21 +240,24 @@ void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, ReceiverDirectLi
 
 void DirectLight::ground(const Receiver& r, std::uint64_t id, ReceiverDirectLight* out) const {
   std::vector<std::pair<GlazingSymbol, double>> sums;
-  const std::uint32_t first = SkyDome::first_id(settings_.ground_level).value;
-  for (std::uint32_t k = 0; k < SkyDome::level_size(settings_.ground_level); ++k) {
+  const std::uint32_t first = SkyDome::first_id(dome_.leaf_level()).value;
+  for (std::uint32_t k = 0; k < SkyDome::level_size(dome_.leaf_level()); ++k) {
     const SkyNode& node = dome_.node(SkyNodeId(first + k));
     const auto corners = mirrored(node.corners);
     const Vec3 g(g1_[first + k].x, g1_[first + k].y, -g1_[first + k].z);
     const double cosine = glm::dot(r.normal, g);
     if (corners_in_front(corners, r.normal) == 0 || cosine <= 0) continue;
     // The ground's nodes are numbered after the sky's so that their rays differ.
-    const Counts c =
-        cast_node(scene_, r, corners, settings_.seed ^ 0x6a09e667f3bcc909ull, id, first + k, &out->rays);
+    const Counts c = cast_node(scene_, r, corners, settings_.seed ^ 0x6a09e667f3bcc909ull, id,
+                               first + k, &out->rays);
     for (const auto& [symbol, count] : c.visible) {
       const double add = cosine * count / c.rays;
-      auto it = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == symbol; });
-      if (it == sums.end()) sums.emplace_back(symbol, add);
-      else it->second += add;
+      auto it =
+          std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == symbol; });
+      if (it == sums.end())
+        sums.emplace_back(symbol, add);
+      else
+        it->second += add;
     }
   }
   for (auto& [symbol, value] : sums)
@@ -270,11 +276,7 @@ void DirectLight::emitters(const Receiver& r, ReceiverDirectLight* out) const {
       if (glm::dot(e.normal, p - e.centroid) <= 0) continue;  // the emitter faces away
       const double ff = point_to_triangle_form_factor(p, r.normal, a, b, c);
       if (ff <= 0) continue;
-      const Vec3 to = e.centroid - p;
-      const double distance = glm::length(to);
-      Ray ray = scene_.spawn_ray(p, r.normal, to / distance);
-      ray.tfar = distance * (1 - 1e-6) - scene_.ray_epsilon(e.centroid);
-      const TracedRay t = scene_.trace_through_glazing(ray);
+      const TracedRay t = scene_.trace_through_glazing(scene_.shadow_ray(p, r.normal, e.centroid));
       if (!t.hit.escaped()) continue;
       ++out->rays;
       terms.push_back({DirectTerm::Source::Emitter, material.value, t.glazing, ff * per_point});
@@ -304,17 +306,20 @@ void DirectLight::point_lights(const Receiver& r, ReceiverDirectLight* out) cons
       if (distance <= 0) continue;
       const double cosine = glm::dot(r.normal, to) / distance;
       if (cosine <= 0) continue;
-      Ray ray = scene_.spawn_ray(p, r.normal, to / distance);
-      ray.tfar = distance;
       ++out->rays;
-      const TracedRay t = scene_.trace_through_glazing(ray);
+      const TracedRay t =
+          scene_.trace_through_glazing(scene_.shadow_ray(p, r.normal, lights_[l].position));
       if (!t.hit.escaped()) continue;
       const double add = cosine / (distance * distance) * per_point;
-      auto it = std::find_if(sums.begin(), sums.end(), [&](const auto& s) { return s.first == t.glazing; });
-      if (it == sums.end()) sums.emplace_back(t.glazing, add);
-      else it->second += add;
+      auto it = std::find_if(sums.begin(), sums.end(),
+                             [&](const auto& s) { return s.first == t.glazing; });
+      if (it == sums.end())
+        sums.emplace_back(t.glazing, add);
+      else
+        it->second += add;
     }
-    std::sort(sums.begin(), sums.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::sort(sums.begin(), sums.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
     for (auto& [symbol, value] : sums)
       out->terms.push_back({DirectTerm::Source::PointLight, l, symbol, value});
   }

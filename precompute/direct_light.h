@@ -63,7 +63,6 @@ struct PointLightSource {
 };
 
 struct DirectLightSettings {
-  int ground_level = 4;      // dome level used for the lower hemisphere
   std::uint64_t seed = 0xd1ec7;
 };
 

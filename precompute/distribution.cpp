@@ -30,9 +30,8 @@ double estimated_rays(const Vec3& normal, const RayBudget& budget) {
   const double sky_front = 1 - theta / kPi;  // of the upper hemisphere
   const double ground_front = theta / kPi;   // of the lower one
   const double sky_leaves = 4 * std::pow(4.0, budget.sky_level);
-  const double ground_nodes = 4 * std::pow(4.0, budget.ground_level);
   const double per_point =
-      budget.rays_per_point * (sky_front * sky_leaves + ground_front * ground_nodes) +
+      budget.rays_per_point * (sky_front + ground_front) * sky_leaves +
       static_cast<double>(budget.emitter_patches + budget.point_lights);
   return budget.points * per_point + budget.form_factor_rays;
 }

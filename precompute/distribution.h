@@ -18,8 +18,7 @@ namespace ca {
 
 // What a receiver's rays are, for estimating their cost before any is cast.
 struct RayBudget {
-  int sky_level = 6;           // the direct sky's leaves: 4^(level+1) over the upper hemisphere
-  int ground_level = 4;        // the ground's nodes, mirrored below the horizon
+  int sky_level = 6;  // the dome's leaves: 4^(level+1) over each hemisphere (sky, ground)
   int points = 1;              // sample points on the receiver
   int rays_per_point = 1;      // per point and node
   int form_factor_rays = 256;  // its form-factor row
@@ -28,8 +27,8 @@ struct RayBudget {
 };
 
 // Rays a receiver with this unit normal (z up) casts: the direct light traces one ray per
-// point and dome leaf in front of the receiver (blocked or not, none is skipped), so a floor
-// costs twice a wall and a ceiling almost nothing but its ground and form-factor rays. The
+// point and dome leaf in front of the receiver, above the horizon (the sky) and mirrored below
+// it (the ground), blocked or not (none is skipped): every orientation costs the same. The
 // part of a hemisphere in front of a plane through its centre is the lune fraction
 // 1 − θ/π (θ: the angle between the normal and the hemisphere's pole).
 double estimated_rays(const Vec3& normal, const RayBudget& budget);

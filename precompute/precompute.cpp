@@ -43,7 +43,6 @@ PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
     s.transfer_level = 1;
     s.sample_points = 1;
     s.sensor_rays = 2;
-    s.ground_level = 3;
   } else if (name == "default") {
     // The defaults of the struct.
   } else if (name == "final") {
@@ -55,7 +54,6 @@ PrecomputeSettings PrecomputeSettings::preset_named(const std::string& name) {
     s.transfer_level = 3;
     s.sample_points = 4;
     s.sensor_rays = 16;
-    s.ground_level = 5;
   } else {
     throw InputError("--preset: unknown preset \"" + name + "\" (draft, default, final)");
   }
@@ -81,7 +79,6 @@ void PrecomputeSettings::validate() const {
           "--transfer-level: must be 0..sky level (" + std::to_string(sky_level) + ")");
   require(sample_points >= 1 && sample_points <= 256, "--sample-points: must be 1..256");
   require(exact_bounces >= 0 && exact_bounces <= bounces, "--exact-bounces: must be 0..bounces");
-  require(ground_level >= 0 && ground_level <= sky_level, "ground level must be 0..sky level");
   require(threads >= 0, "--threads: must be ≥ 0");
 }
 
@@ -97,7 +94,6 @@ nlohmann::json PrecomputeSettings::to_json() const {
   j["transfer_level"] = transfer_level;
   j["sample_points"] = sample_points;
   j["sensor_rays"] = sensor_rays;
-  j["ground_level"] = ground_level;
   j["exact_bounces"] = exact_bounces;
   j["seed"] = seed;
   return j;
@@ -414,7 +410,6 @@ Share make_share(MPI_Comm comm, const Scene& scene, const PatchMesh& mesh,
   }
   RayBudget budget;
   budget.sky_level = settings.sky_level;
-  budget.ground_level = settings.ground_level;
   budget.points = settings.sample_points;
   budget.form_factor_rays = settings.rays;
   budget.point_lights = scene.lights.size();
@@ -582,7 +577,6 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   std::vector<PointLightSource> point_sources;
   for (const PointLight& l : scene.lights) point_sources.push_back({l.position});
   DirectLightSettings direct_settings;
-  direct_settings.ground_level = settings.ground_level;
   direct_settings.seed = settings.seed;
   const DirectLight direct(rays, mesh, dome, point_sources, [&](PatchId p) {
     const MaterialId m = mesh[p].material;

@@ -29,7 +29,6 @@ struct PrecomputeSettings {
   int transfer_level = 2;            // dome level of the indirect sky variables
   int sample_points = 4;             // points per patch for direct light (1, 4, 16)
   int sensor_rays = 4;               // rays per sky leaf for a sensor
-  int ground_level = 4;              // dome level for the ground's visibility
   int exact_bounces = 8;             // bounces evaluated from the transport rows (Equations);
                                      // fewer than D stores bounces exact+1..D as terms
   int threads = 0;                   // 0: all hardware threads

@@ -19,6 +19,10 @@ constexpr double kRelativeRayEpsilon = 1.0 / (1 << 20);
 // Re-tracing past a pane starts this many eps beyond it, so that the neighbouring triangle
 // of the same pane, hit at the same t up to rounding, is not counted as a second crossing.
 constexpr double kGlazingSkipEpsilons = 4.0;
+// A shadow ray stops this many eps before its target. Embree's float hit distance on the
+// target's own triangle was measured up to 0.7 eps short of the exact one (a unit lamp in a
+// 11 m box): one eps is not enough, and the ray must be measured from its offset origin.
+constexpr double kShadowEndEpsilons = 4.0;
 
 const char* error_name(RTCError code) {
   switch (code) {
@@ -243,6 +247,19 @@ Ray RayScene::spawn_ray(const Vec3& point, const Vec3& normal, const Vec3& direc
   return ray;
 }
 
+Ray RayScene::shadow_ray(const Vec3& point, const Vec3& normal, const Vec3& target) const {
+  const Vec3 towards = target - point;
+  const double side = glm::dot(towards, normal) >= 0 ? 1.0 : -1.0;
+  Ray ray;
+  ray.origin = point + (side * ray_epsilon(point)) * normal;
+  const Vec3 span = target - ray.origin;
+  const double length = glm::length(span);
+  CA_CHECK_GT(length, 0.0);
+  ray.direction = span / length;
+  ray.tfar = std::max(0.0, length - kShadowEndEpsilons * ray_epsilon(target));
+  return ray;
+}
+
 RayHit RayScene::closest_hit(const Ray& ray) const {
   CA_CHECK(std::abs(glm::dot(ray.direction, ray.direction) - 1) < 1e-6);
   const glm::vec3 org = to_float(ray.origin - origin_);
@@ -323,6 +340,5 @@ std::vector<TracedRay> RayScene::trace_batch(std::span<const Ray> rays, int thre
 }
 
 // --- parallel_for ---
-
 
 }  // namespace ca

@@ -152,6 +152,11 @@ class RayScene {
   // A ray leaving a surface point with normal `normal` towards unit `direction`, offset by
   // eps(point) to the side the direction points to.
   Ray spawn_ray(const Vec3& point, const Vec3& normal, const Vec3& direction) const;
+  // A shadow ray from a surface point (normal `normal`) to `target`: spawned as above, aimed
+  // from the offset origin, and ending kShadowEndEpsilons · eps(target) short of the target,
+  // measured from that origin. Whatever it hits lies between the two ends, never the
+  // target's own surface (a lamp, or the ceiling a point light sits on) within rounding.
+  Ray shadow_ray(const Vec3& point, const Vec3& normal, const Vec3& target) const;
 
   // Closest patch along the ray in [tnear, tfar], glazing included.
   RayHit closest_hit(const Ray& ray) const;
@@ -170,6 +175,5 @@ class RayScene {
   std::vector<Vec3> normals_;        // per patch, world frame
   std::vector<MaterialId> glazing_;  // per patch; invalid(): opaque
 };
-
 
 }  // namespace ca

@@ -30,6 +30,7 @@ add_executable(precompute_tests
   precompute/distribution_test.cpp
   precompute/extremes_test.cpp
   precompute/model_scope_test.cpp
+  precompute/light_scale_test.cpp
 )
 target_link_libraries(precompute_tests PRIVATE ca_precompute ca_warnings GTest::gtest_main)
 target_compile_definitions(precompute_tests PRIVATE
@@ -40,6 +41,7 @@ gtest_discover_tests(precompute_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DI
 # split-flux daylight factor): docs/validation.md.
 add_executable(validation_tests
   validation/cie171_test.cpp
+  validation/ground_light_test.cpp
 )
 target_link_libraries(validation_tests PRIVATE ca_precompute ca_warnings GTest::gtest_main)
 target_compile_definitions(validation_tests PRIVATE

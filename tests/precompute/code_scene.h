@@ -164,7 +164,6 @@ inline Scene window_room(Window window, double tau = 0.8) {
 inline PrecomputeSettings quick_settings() {
   PrecomputeSettings s = PrecomputeSettings::preset_named("draft");
   s.sky_level = 4;
-  s.ground_level = 3;
   return s;
 }
 

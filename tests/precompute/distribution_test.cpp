@@ -37,20 +37,20 @@ TEST(BalancedRanges, MorePartsThanItemsLeavesEmptyRanges) {
   EXPECT_EQ(starts.back(), 2u);
 }
 
-// A small budget: 4·4² = 64 sky leaves, 4·4 = 16 ground nodes, 10 form-factor rays.
+// A small budget: 4·4² = 64 leaves above the horizon and as many mirrored below it, 10
+// form-factor rays.
 RayBudget small_budget() {
   RayBudget b;
   b.sky_level = 2;
-  b.ground_level = 1;
   b.form_factor_rays = 10;
   return b;
 }
 
-TEST(EstimatedRays, FloorSeesTheWholeSkyWallHalfOfEachCeilingTheGround) {
+TEST(EstimatedRays, FloorSeesTheWholeSkyWallHalfOfEachCeilingTheWholeGround) {
   const RayBudget b = small_budget();
   EXPECT_DOUBLE_EQ(estimated_rays({0, 0, 1}, b), 64 + 10);
-  EXPECT_DOUBLE_EQ(estimated_rays({1, 0, 0}, b), 32 + 8 + 10);
-  EXPECT_DOUBLE_EQ(estimated_rays({0, 0, -1}, b), 16 + 10);
+  EXPECT_DOUBLE_EQ(estimated_rays({1, 0, 0}, b), 32 + 32 + 10);
+  EXPECT_DOUBLE_EQ(estimated_rays({0, 0, -1}, b), 64 + 10);
 }
 
 TEST(EstimatedRays, GrowWithPointsRaysPerPointAndShadowRays) {
@@ -75,13 +75,10 @@ TEST(EstimatedRays, MatchTheRaysTheDirectLightTraces) {
   const RayScene scene(device, mesh);
   RayBudget b;
   b.sky_level = 5;
-  b.ground_level = 3;
   b.form_factor_rays = 0;
   const SkyDome dome(b.sky_level);
-  DirectLightSettings settings;
-  settings.ground_level = b.ground_level;
   const DirectLight direct(
-      scene, mesh, dome, {}, [](PatchId) { return MaterialId::invalid(); }, settings);
+      scene, mesh, dome, {}, [](PatchId) { return MaterialId::invalid(); }, {});
   for (std::uint32_t p = 0; p < mesh.size(); ++p) {
     const ReceiverDirectLight d = direct.compute(patch_receiver(mesh, PatchId(p), 1), p);
     const double estimate = estimated_rays(mesh.patches[p].normal, b);

@@ -28,7 +28,6 @@ Model precompute(const std::string& scene_file, const PrecomputeSettings& settin
 PrecomputeSettings quick() {
   PrecomputeSettings s = PrecomputeSettings::preset_named("draft");
   s.sky_level = 4;
-  s.ground_level = 3;
   return s;
 }
 

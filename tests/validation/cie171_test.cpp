@@ -200,7 +200,7 @@ Vec3 sun_at(double altitude_deg, double azimuth_deg) {
 
 // A black room: only the openings and the sky (and the ground) light its sensors, so a
 // coarse patching is enough; the sky and the ground are resolved finely instead.
-PrecomputeSettings daylight_settings(int ground_level) {
+PrecomputeSettings daylight_settings() {
   PrecomputeSettings s = PrecomputeSettings::preset_named("final");
   s.bounces = 1;
   s.exact_bounces = 1;
@@ -208,7 +208,6 @@ PrecomputeSettings daylight_settings(int ground_level) {
   s.sample_points = 1;  // patches: irrelevant to the sensors here
   s.sky_level = 6;      // leaves of ≈1°
   s.sensor_rays = 64;   // jittered rays per leaf and sensor
-  s.ground_level = ground_level;
   return s;
 }
 
@@ -245,7 +244,6 @@ TEST(CIE171, Case5_6_ReflectionOverDiffuseSurfaceMatchesConfigurationFactor) {
   PrecomputeSettings settings = PrecomputeSettings::preset_named("default");
   settings.rays = 16384;  // the sensors' form-factor rows are the quantity measured here
   settings.sky_level = 4;
-  settings.ground_level = 3;
   const Model model = precompute(s.scene(), settings, "CIE 171 5.6");
 
   for (double rho : {0.2, 0.5, 0.8}) {
@@ -361,8 +359,7 @@ TEST(CIE171, Case5_8_InternalReflectedComponentInCube) {
 
   PrecomputeSettings settings = PrecomputeSettings::preset_named("final");
   settings.rays = 256;
-  settings.sky_level = 2;  // closed: the sky and the ground are never seen
-  settings.ground_level = 2;
+  settings.sky_level = 2;  // closed: the sky and the ground (its mirror) are never seen
   settings.transfer_level = 2;
   const Model model = precompute(s.scene(), settings, "CIE 171 5.8");
   const double uniform = kCubeFlux / 96;  // Φ / S_T
@@ -448,8 +445,7 @@ void run_roof_opening(double width) {
   for (int k = 0; k < 8; ++k)  // floor, x = 1 (off the axis), from the south wall north
     points.push_back({floor[k], {1, 0.25 + 0.5 * k, 0}, {0, 0, 1}, 0});
   add_sensors(s, points);
-  // The roof opening shows no ground: its nodes are kept coarse.
-  const Model model = precompute(s.scene(), daylight_settings(2), "CIE 171 5.9");
+  const Model model = precompute(s.scene(), daylight_settings(), "CIE 171 5.9");
 
   for (const SkyCase& sky : kSkies) {
     std::vector<Point> rows = points;
@@ -510,7 +506,7 @@ void run_facade_opening(const FacadeOpening& o) {
   const char* ceiling[] = {"G'", "H'", "I'", "J'", "K'", "L'", "M'", "N'"};
   for (int k = 0; k < 8; ++k) points.push_back({ceiling[k], {2, 0.25 + 0.5 * k, 3}, {0, 0, -1}, 0});
   add_sensors(s, points);
-  const Model model = precompute(s.scene(), daylight_settings(6), "CIE 171 5.11");
+  const Model model = precompute(s.scene(), daylight_settings(), "CIE 171 5.11");
 
   for (const SkyCase& sky : kSkies) {
     const GeneralSky g = GeneralSky::type(sky.type, sky.sun);
