@@ -32,6 +32,7 @@ find_package(embree 3.13 REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(OpenEXR 3 CONFIG REQUIRED)  # ca-pathtrace's .exr images
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glfw3 3.3 REQUIRED)
 find_package(PkgConfig REQUIRED)

@@ -14,6 +14,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   liblcms2-dev libcairo2-dev
+  libopenexr-dev
   xvfb xauth
   slurm-wlm munge
   python3

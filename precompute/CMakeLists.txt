@@ -24,3 +24,25 @@ endfunction()
 
 ca_precompute_tool(ca-precompute cmd/ca-precompute.cpp)
 ca_precompute_tool(ca-reference cmd/ca-reference.cpp)
+
+# ca_pathtrace: the independent Monte Carlo reference (docs/pathtrace.md). Its own Embree BVH
+# over the scene's triangles; shares only the scene reader and the sky, sun and colour maths
+# (ca_common) with the radiosity path, and the progress line of ca_precompute.
+add_library(ca_pathtrace STATIC
+  pathtrace/tracer_scene.cpp
+  pathtrace/sampler.cpp
+  pathtrace/environment.cpp
+  pathtrace/integrator.cpp
+  pathtrace/point_estimates.cpp
+  pathtrace/camera.cpp
+  pathtrace/image_writer.cpp
+  pathtrace/tables.cpp
+  pathtrace/render.cpp
+  pathtrace/request.cpp
+)
+target_include_directories(ca_pathtrace PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ca_pathtrace
+  PUBLIC ca_precompute
+  PRIVATE ca_warnings OpenEXR::OpenEXR CLI11::CLI11)
+add_executable(ca-pathtrace cmd/ca-pathtrace.cpp)
+target_link_libraries(ca-pathtrace PRIVATE ca_pathtrace ca_warnings CLI11::CLI11)
