@@ -30,8 +30,9 @@ add_executable(precompute_tests
   precompute/distribution_test.cpp
   precompute/extremes_test.cpp
   precompute/model_scope_test.cpp
+  precompute/pathtrace_test.cpp
 )
-target_link_libraries(precompute_tests PRIVATE ca_precompute ca_warnings GTest::gtest_main)
+target_link_libraries(precompute_tests PRIVATE ca_precompute ca_pathtrace ca_warnings GTest::gtest_main)
 target_compile_definitions(precompute_tests PRIVATE
   CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CA_BINARY_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(precompute_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)

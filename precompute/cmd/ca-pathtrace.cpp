@@ -1,6 +1,5 @@
 // ca-pathtrace: an independent Monte Carlo reference for a scene (docs/pathtrace.md).
 #include <CLI/CLI.hpp>
-
 #include <iostream>
 
 #include "common/error.h"

@@ -64,8 +64,8 @@ Integrator::Integrator(const TracerScene& scene, SurfaceMaterials materials,
   for (std::size_t k = 0; k < emitter_triangles_.size(); ++k) {
     const double before = k == 0 ? 0.0 : emitter_cdf_[k - 1];
     pick_probability_[emitter_triangles_[k]] = (emitter_cdf_[k] - before) / total;
-    emitter_cdf_[k] /= total;
   }
+  for (double& c : emitter_cdf_) c /= total;
 }
 
 Integrator::Segment Integrator::trace(const Vec3& origin, const Vec3& direction,
@@ -107,8 +107,8 @@ double Integrator::transmission(const Vec3& origin, const Vec3& direction,
 
 Rgb Integrator::sun(const Vec3& point, const Vec3& normal, Sampler& sampler) const {
   if (!environment_.has_sun()) return {};
-  const Vec3 d = cone_direction(environment_.sun_direction(), environment_.sun_cos_radius(),
-                                sampler.next2());
+  const Vec3 d =
+      cone_direction(environment_.sun_direction(), environment_.sun_cos_radius(), sampler.next2());
   const double c = glm::dot(normal, d);
   if (c <= 0) return {};
   const double tau =
@@ -128,9 +128,8 @@ Rgb Integrator::emitters(const Vec3& point, const Vec3& normal, Sampler& sampler
   const double u = sampler.next();
   const Vec2 uv = sampler.next2();
   const auto it = std::upper_bound(emitter_cdf_.begin(), emitter_cdf_.end(), u);
-  const std::size_t k =
-      std::min<std::size_t>(static_cast<std::size_t>(it - emitter_cdf_.begin()),
-                            emitter_triangles_.size() - 1);
+  const std::size_t k = std::min<std::size_t>(static_cast<std::size_t>(it - emitter_cdf_.begin()),
+                                              emitter_triangles_.size() - 1);
   const std::uint32_t t = emitter_triangles_[k];
   const auto c = scene_.corners(t);
   const Vec3 y = triangle_point(c[0], c[1], c[2], uv);
@@ -192,8 +191,7 @@ Rgb Integrator::irradiance(const Vec3& point, const Vec3& normal, Sampler& sampl
     const Vec3 y = scene_.lift(x, n) + d * s.hit.distance;
     if (materials_.kind[m] == MaterialKind::Emitter) {
       const double cos_e = -glm::dot(scene_.normal(t), d);
-      const double w =
-          power_heuristic(glm::dot(n, d) / kPi, emitter_pdf(t, s.hit.distance, cos_e));
+      const double w = power_heuristic(glm::dot(n, d) / kPi, emitter_pdf(t, s.hit.distance, cos_e));
       total += beta * materials_.exitance[m] * (s.transmittance * w);  // π · (M/π) · w
     }
     beta = beta * materials_.reflectance[m] * s.transmittance;
@@ -219,8 +217,7 @@ Rgb Integrator::surface_luminance(std::uint32_t triangle, const Vec3& point,
   return (materials_.exitance[m] + rho * h) / kPi;
 }
 
-Rgb Integrator::camera_radiance(const Vec3& origin, const Vec3& direction,
-                                Sampler& sampler) const {
+Rgb Integrator::camera_radiance(const Vec3& origin, const Vec3& direction, Sampler& sampler) const {
   const Segment s = trace(origin, direction, std::numeric_limits<double>::infinity());
   if (s.hit.escaped()) return environment_.sky_or_ground(direction) * s.transmittance;
   if (!s.hit.front) return {};

@@ -41,7 +41,7 @@ struct PointSource {
 std::vector<PointSource> point_sources(const Scene& scene);
 
 struct IntegratorOptions {
-  int roulette_depth = 3;        // surfaces before Russian roulette may end a path
+  int roulette_depth = 3;          // surfaces before Russian roulette may end a path
   int max_glazing_crossings = 64;  // per segment; more is a bug (a pane hit over and over)
 };
 
@@ -68,7 +68,7 @@ class Integrator {
 
  private:
   struct Segment {
-    TracerScene::Hit hit;   // the first opaque triangle, or escaped
+    TracerScene::Hit hit;      // the first opaque triangle, or escaped
     double transmittance = 1;  // Π τ of the panes crossed before it
   };
   // Follows a ray through glazing to the first opaque triangle (within max_distance).

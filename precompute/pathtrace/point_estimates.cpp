@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <atomic>
-#include <limits>
-#include <mutex>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <mutex>
 #include <ostream>
 
 #include "common/error.h"

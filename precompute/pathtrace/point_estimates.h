@@ -23,7 +23,7 @@ struct EstimateSettings {
   double target_error = 0.01;            // relative standard error of the luminance Y
   std::uint64_t min_samples = 256;       // first round (and least count) under target_error
   std::uint64_t max_samples = std::uint64_t{1} << 24;  // a point stops here, target or not
-  int threads = 0;                       // 0: all hardware threads
+  int threads = 0;                                     // 0: all hardware threads
 };
 
 struct PointEstimate {

@@ -42,27 +42,26 @@ LinearImage render_image(const Integrator& integrator, const PinholeCamera& came
   Progress bar("image", image.height, "rows", log);
   std::mutex progress_mutex;
   std::int64_t rows_done = 0;
-  parallel_for(static_cast<std::size_t>(image.height), settings.threads, 1,
-               [&](std::size_t begin, std::size_t end) {
-                 for (std::size_t y = begin; y < end; ++y) {
-                   for (int x = 0; x < image.width; ++x) {
-                     const std::size_t index = y * static_cast<std::size_t>(image.width) +
-                                               static_cast<std::size_t>(x);
-                     Rgb sum;
-                     for (int k = 0; k < settings.samples_per_pixel; ++k) {
-                       Sampler s(settings.seed, StreamKind::Pixel, index,
-                                 static_cast<std::uint64_t>(k));
-                       const Vec2 jitter = s.next2();
-                       const CameraRay r =
-                           camera.ray(x + jitter.x, static_cast<double>(y) + jitter.y);
-                       sum += integrator.camera_radiance(r.origin, r.direction, s);
-                     }
-                     image.pixels[index] = sum / settings.samples_per_pixel;
-                   }
-                   const std::lock_guard<std::mutex> lock(progress_mutex);
-                   bar.update(++rows_done);
-                 }
-               });
+  parallel_for(
+      static_cast<std::size_t>(image.height), settings.threads, 1,
+      [&](std::size_t begin, std::size_t end) {
+        for (std::size_t y = begin; y < end; ++y) {
+          for (int x = 0; x < image.width; ++x) {
+            const std::size_t index =
+                y * static_cast<std::size_t>(image.width) + static_cast<std::size_t>(x);
+            Rgb sum;
+            for (int k = 0; k < settings.samples_per_pixel; ++k) {
+              Sampler s(settings.seed, StreamKind::Pixel, index, static_cast<std::uint64_t>(k));
+              const Vec2 jitter = s.next2();
+              const CameraRay r = camera.ray(x + jitter.x, static_cast<double>(y) + jitter.y);
+              sum += integrator.camera_radiance(r.origin, r.direction, s);
+            }
+            image.pixels[index] = sum / settings.samples_per_pixel;
+          }
+          const std::lock_guard<std::mutex> lock(progress_mutex);
+          bar.update(++rows_done);
+        }
+      });
   bar.finish();
   return image;
 }

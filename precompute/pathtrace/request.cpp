@@ -1,7 +1,6 @@
 #include "precompute/pathtrace/request.h"
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -37,8 +36,9 @@ void PathTraceRequest::add_flags(CLI::App& app) {
   app.add_option("--target-error", target_error,
                  "relative standard error to reach at every sensor and probe")
       ->capture_default_str();
-  app.add_option("--samples", samples, "fixed samples per sensor and probe (instead of "
-                                       "--target-error)");
+  app.add_option("--samples", samples,
+                 "fixed samples per sensor and probe (instead of "
+                 "--target-error)");
   app.add_option("--pixel-samples", pixel_samples, "samples per image pixel")
       ->capture_default_str();
   app.add_option("--seed", seed, "random seed; the result depends on it, not on --threads")
@@ -55,7 +55,8 @@ void PathTraceRequest::check() const {
   if (pixel_samples < 1) throw InputError("--pixel-samples: must be at least 1");
   if (threads < 0) throw InputError("--threads: must be ≥ 0");
   if (probes_csv.empty() != probe_out.empty())
-    throw InputError(probes_csv.empty() ? "--probe-out needs --probes" : "--probes needs --probe-out");
+    throw InputError(probes_csv.empty() ? "--probe-out needs --probes"
+                                        : "--probes needs --probe-out");
   if (!image.empty()) check_image_path(image, "--image");
   if (sensors_csv.empty() && probes_csv.empty() && image.empty())
     throw InputError("nothing to do: give --sensors, --probes with --probe-out, or --image");
@@ -112,8 +113,7 @@ std::vector<PointEstimate> sensor_pass(const PathTraceRequest& r, const Scene& s
 }
 
 void probe_pass(const PathTraceRequest& r, const Scene& scene, const TracerScene& tracer,
-                const Integrator& integrator, const EstimateSettings& settings,
-                std::ostream* log) {
+                const Integrator& integrator, const EstimateSettings& settings, std::ostream* log) {
   const std::vector<Probe> probes = read_probes(r.probes_csv);
   std::vector<std::uint32_t> triangles;
   std::vector<std::string> materials;
@@ -121,7 +121,8 @@ void probe_pass(const PathTraceRequest& r, const Scene& scene, const TracerScene
     triangles.push_back(probe_triangle(tracer, scene, p, r.probes_csv));
     materials.push_back(scene.materials[tracer.material(triangles.back()).value].name);
   }
-  const std::vector<PointEstimate> e = estimate_probes(integrator, probes, triangles, settings, log);
+  const std::vector<PointEstimate> e =
+      estimate_probes(integrator, probes, triangles, settings, log);
   write_probe_table(r.probe_out, probes, materials, e);
 }
 

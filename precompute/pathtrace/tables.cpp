@@ -74,8 +74,8 @@ std::vector<Probe> read_probes(const std::filesystem::path& path) {
     }
     const std::size_t want = named ? 7 : 6;
     if (cells.size() != want)
-      throw InputError(loc, "expected " + std::to_string(want) + " values, got " +
-                                std::to_string(cells.size()));
+      throw InputError(
+          loc, "expected " + std::to_string(want) + " values, got " + std::to_string(cells.size()));
     Probe p;
     p.line = line_no;
     const std::size_t o = named ? 1 : 0;
@@ -101,8 +101,7 @@ std::uint32_t probe_triangle(const TracerScene& scene, const Scene& model, const
       scene.closest(probe.position + probe.normal * delta, -probe.normal, 2 * delta);
   const FileLoc loc{file.string(), probe.line};
   if (hit.escaped() || !hit.front)
-    throw InputError(loc, "probe \"" + probe.name +
-                              "\": no surface facing its normal within " +
+    throw InputError(loc, "probe \"" + probe.name + "\": no surface facing its normal within " +
                               row("%.3g", 1000 * delta) + " mm of the point");
   const Material& m = model.materials[scene.material(hit.triangle).value];
   if (m.kind == MaterialKind::Glazing)
