@@ -155,6 +155,20 @@ add_test(NAME ca_precompute.MissingSceneExitsWithMessage
   COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_BINARY_DIR}/no-such-scene.json -o ${PROJECT_BINARY_DIR}/never.h5; echo exit=$? ; test ! -e ${PROJECT_BINARY_DIR}/never.h5 && echo no-output")
 set_tests_properties(ca_precompute.MissingSceneExitsWithMessage PROPERTIES PASS_REGULAR_EXPRESSION
   "no-such-scene\\.json.*exit=1.*no-output")
+# ca-pathtrace's command line (docs/pathtrace.md): its CSV and images, and exit 1 for bad input.
+set(ca_pt_dir ${PROJECT_BINARY_DIR}/test-output/pathtrace-cli)
+add_test(NAME ca_pathtrace.WritesSensorCsvAndImages
+  COMMAND sh -c "mkdir -p ${ca_pt_dir} && $<TARGET_FILE:ca-pathtrace> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --quiet --samples 256 --sky 12 --date 2026-06-21 --time 15:00 --sensors ${ca_pt_dir}/s.csv --image ${ca_pt_dir}/i.hdr --size 32x20 --pixel-samples 2 && $<TARGET_FILE:ca-pathtrace> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --quiet --view plan --image ${ca_pt_dir}/i.exr --size 16x16 --pixel-samples 1 && head -1 ${ca_pt_dir}/s.csv && head -c 10 ${ca_pt_dir}/i.hdr && echo && od -An -tx1 -N4 ${ca_pt_dir}/i.exr")
+set_tests_properties(ca_pathtrace.WritesSensorCsvAndImages PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION
+  "sensor,x,y,z,nx,ny,nz,E_r,E_g,E_b,illuminance_lx,stderr_lx.*#\\?RADIANCE.*76 2f 31 01")
+add_test(NAME ca_pathtrace.UnknownMaterialExitsWithMessage
+  COMMAND sh -c "$<TARGET_FILE:ca-pathtrace> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --sensors ${ca_pt_dir}/never.csv --material nosuch=#ffffff; echo exit=$?; test ! -e ${ca_pt_dir}/never.csv && echo no-output")
+set_tests_properties(ca_pathtrace.UnknownMaterialExitsWithMessage PROPERTIES PASS_REGULAR_EXPRESSION
+  "no material \"nosuch\".*jamb.*exit=1.*no-output")
+add_test(NAME ca_pathtrace.ProbesWithoutOutputExitWithMessage
+  COMMAND sh -c "$<TARGET_FILE:ca-pathtrace> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --probes p.csv; echo exit=$?")
+set_tests_properties(ca_pathtrace.ProbesWithoutOutputExitWithMessage PROPERTIES PASS_REGULAR_EXPRESSION
+  "--probes needs --probe-out.*exit=1")
 add_test(NAME ca_eval.precompute_window_room
   COMMAND ca-precompute ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json -q
           -o ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --preset draft --sky-level 3 --rays 16)
