@@ -25,3 +25,8 @@ if(CA_BUILD_TESTS)
   set_tests_properties(bench.TradeoffQuickRuns PROPERTIES TIMEOUT 180 PASS_REGULAR_EXPRESSION "tradeoff-outputs-ok"
     ENVIRONMENT "EGL_PLATFORM=surfaceless")
 endif()
+
+# The physical error of the presets against ca-pathtrace (docs/pathtrace.md, docs/truth.md).
+add_executable(bench-truth truth.cpp truth_compare.cpp)
+target_link_libraries(bench-truth PRIVATE ca_pathtrace ca_precompute ca_warnings CLI11::CLI11)
+target_compile_definitions(bench-truth PRIVATE CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
