@@ -34,6 +34,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 std::string Condition::label() const {
+  if (lamps_only) return "lamps only";
   return "CIE " + std::to_string(sky) + (sun ? " + sun" : ", no sun");
 }
 
@@ -162,7 +163,8 @@ Truth trace_truth(const Scene& scene, const std::vector<pathtrace::Probe>& probe
   return truth;
 }
 
-Errors compare_to_truth(const Evaluation& evaluation, const std::vector<int>& probe_patch,
+Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
+                        const std::vector<int>& probe_patch,
                         const std::vector<pathtrace::Probe>& probes, const Truth& truth) {
   Errors e;
   std::vector<double> rel, noise;
@@ -182,6 +184,8 @@ Errors compare_to_truth(const Evaluation& evaluation, const std::vector<int>& pr
   const double white = percentile(lum, 0.95);
   if (!(white > 0)) return e;
   std::vector<double> de, de_noise;
+  std::vector<double> bias_sum(model.materials.size(), 0.0);
+  std::vector<int> bias_count(model.materials.size(), 0);
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (probe_patch[i] < 0) continue;
     const Rgb t = truth.probes[i].mean / white;
@@ -192,14 +196,23 @@ Errors compare_to_truth(const Evaluation& evaluation, const std::vector<int>& pr
     if (d > e.de_max) {
       e.de_max = d;
       e.worst_probe = probes[i].name;
+      e.worst_position = probes[i].position;
+      e.worst_truth = t.luminance() * white;
+      e.worst_model = m.luminance() * white;
     }
     de.push_back(d);
+    const std::size_t material = model.patch_material[static_cast<std::size_t>(probe_patch[i])];
+    bias_sum[material] += m.luminance() / t.luminance() - 1;
+    ++bias_count[material];
     de_noise.push_back(delta_e00(t * (1 + truth.probes[i].relative_error()), t));
   }
   e.probes = static_cast<int>(de.size());
   e.de_p50 = percentile(de, 0.5);
   e.de_p95 = percentile(de, 0.95);
   e.noise_de_p95 = percentile(de_noise, 0.95);
+  for (std::size_t k = 0; k < model.materials.size(); ++k)
+    if (bias_count[k] > 0)
+      e.material_bias.emplace_back(model.materials[k].name, 100 * bias_sum[k] / bias_count[k]);
   return e;
 }
 

@@ -34,7 +34,8 @@ std::vector<int> probe_patches(const Model& model, const std::vector<pathtrace::
 struct Condition {
   int sky = 12;
   bool sun = true;
-  std::string label() const;  // "CIE 12 + sun"
+  bool lamps_only = false;    // emitters and point lights alone (sky at 1e-3 lx, no sun)
+  std::string label() const;  // "CIE 12 + sun", "lamps only"
 };
 
 struct Truth {
@@ -57,16 +58,21 @@ struct Errors {
   double sensor_median = 0, sensor_max = 0;   // |E − E_truth| / E_truth, %
   double de_p50 = 0, de_p95 = 0, de_max = 0;  // ΔE00 at the probes
   std::string worst_probe;                    // of de_max
-  double noise_sensor = 0;                    // median relative stderr of the truth, %
-  double noise_de_p95 = 0;                    // ΔE00 of the truth's own stderr, p95
+  Vec3 worst_position;
+  double worst_truth = 0, worst_model = 0;  // its luminance, cd/m²
+  double noise_sensor = 0;                  // median relative stderr of the truth, %
+  double noise_de_p95 = 0;                  // ΔE00 of the truth's own stderr, p95
   int sensors = 0, probes = 0;
+  // Per material: the mean of Y_model / Y_truth − 1 over its probes, %.
+  std::vector<std::pair<std::string, double>> material_bias;
 };
 
 // One preset's evaluation against the truth. The probes are compared as a viewer shows them
 // at one exposure: luminance divided by the truth's 95th-percentile probe luminance (white),
 // CIEDE2000 of the two colours (common/colour.h); probes darker than 1e-3 of white in the
 // truth (under a box, in contact) and probes without a patch are left out.
-Errors compare_to_truth(const Evaluation& evaluation, const std::vector<int>& probe_patch,
+Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
+                        const std::vector<int>& probe_patch,
                         const std::vector<pathtrace::Probe>& probes, const Truth& truth);
 
 }  // namespace ca::bench
