@@ -30,3 +30,11 @@ endif()
 add_executable(bench-truth truth.cpp truth_compare.cpp)
 target_link_libraries(bench-truth PRIVATE ca_pathtrace ca_precompute ca_warnings CLI11::CLI11)
 target_compile_definitions(bench-truth PRIVATE CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(CA_BUILD_TESTS)
+  # Smoke test, not the measurement: one scene, the draft preset, a loose truth.
+  add_test(NAME bench.TruthQuickRuns
+    COMMAND $<TARGET_FILE:bench-truth> --scenes cornell-box --presets draft --skies 12 --grid 2x2
+            --probes 20 --per-material 2 --sensor-error 0.1 --probe-error 0.1 --threads 2)
+  set_tests_properties(bench.TruthQuickRuns PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION
+    "\\| cornell-box \\| CIE 12 \\+ sun \\| draft \\| [0-9]+ .*\\| cornell-box \\| lamps only \\| draft \\|")
+endif()
