@@ -359,6 +359,42 @@ TEST(PathTrace, SameSeedSameResultForAnyThreadCount) {
   }
 }
 
+// ---- Error control: rounds until the target, with the worst error in the progress line.
+
+TEST(PathTrace, TargetErrorRoundsReportTheirWorstError) {
+  Scene s = test::window_room(test::Window::Glazed);
+  s.sensors.push_back({"desk", {1.5, 1.0, 0.85}, {0, 0, 1}});
+  const Tracer t(s, sunlit(5, 30, 180, 0, false), 0.2);
+  for (const double target : {0.05, 0.02}) {
+    EstimateSettings settings;
+    settings.target_error = target;
+    settings.min_samples = 64;
+    std::ostringstream log;
+    const auto e = estimate_sensors(t.integrator, t.scene.sensors, settings, &log);
+    EXPECT_LE(e[0].relative_error(), target);
+    // Not far past it either: the rounds are sized from the error so far.
+    EXPECT_GT(e[0].relative_error(), 0.5 * target) << e[0].samples << " samples";
+    EXPECT_NE(log.str().find("sensors, round 2, worst error"), std::string::npos) << log.str();
+  }
+}
+
+// ---- The ca-eval flags apply to the scene; materials the precompute keeps fixed may change.
+
+TEST(PathTrace, EvalFlagsApplyToSceneMaterials) {
+  Scene s = test::window_room(test::Window::Glazed);
+  s.materials[0].editable = false;  // "wall"
+  EvalRequest r;
+  r.materials = {"wall=0.1,0.2,0.3"};
+  r.transmittances = {"glass=0.5"};
+  const MaterialState m = r.material_state(flag_model(s));
+  EXPECT_EQ(m.reflectance[0], Rgb(0.1, 0.2, 0.3));
+  EXPECT_EQ(m.transmittance[s.find_material("glass")->value], 0.5);
+  r.materials = {"nosuch=0.1,0.2,0.3"};
+  EXPECT_NE(
+      test::message_of([&] { r.material_state(flag_model(s)); }).find("no material \"nosuch\""),
+      std::string::npos);
+}
+
 // ---- The camera is the viewer's: a pixel's ray projects back onto that pixel through
 // glm::lookAt and glm::perspective / glm::ortho (viewer/camera.cpp's matrices).
 
