@@ -31,6 +31,7 @@ add_executable(precompute_tests
   precompute/extremes_test.cpp
   precompute/model_scope_test.cpp
   precompute/light_scale_test.cpp
+  precompute/tail_closure_test.cpp
   precompute/pathtrace_test.cpp
 )
 target_link_libraries(precompute_tests PRIVATE ca_precompute ca_pathtrace ca_warnings GTest::gtest_main)
