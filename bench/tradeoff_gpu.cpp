@@ -2,11 +2,7 @@
 
 #include <chrono>
 
-#include "common/model_file.h"
-#include "common/sky_dome.h"
-#include "viewer/egl_context.h"
-#include "viewer/gpu_evaluator.h"
-#include "viewer/gpu_model.h"
+#include "viewer/headless.h"
 
 namespace ca {
 
@@ -23,18 +19,14 @@ GpuEditTimes GpuEditTimer::measure(const std::filesystem::path& file, const Mode
                                    const std::vector<EvalCase>& cases,
                                    const EvaluationOptions& options) {
   using Clock = std::chrono::steady_clock;
-  const ModelFile mf(file);
-  GpuModel gpu_model(mf);
-  gpu_model.stream_all();
-  const SkyDome dome(model.equations.sky_leaf_level);
-  GpuEvaluator gpu(gpu_model);
-  gpu.set_options(options);
+  HeadlessView headless(file.string());
+  MaterialState materials = cases.back().materials;
+  headless.evaluate(materials, cases.back().daylight,
+                    options);  // first: compiles and fills everything; not an edit
+  GpuEvaluator& gpu = headless.evaluator();
+  const SkyDome& dome = headless.dome();
   // glFinish after each part, so that an update's time is its work, not its submission.
   gpu.set_profiling(true);
-  MaterialState materials = cases.back().materials;
-  gpu.set_materials(materials);
-  gpu.set_light(make_light_state(model, dome, cases.back().daylight, materials));
-  gpu.update();  // first update: compiles and fills everything; not an edit
 
   auto ms_since = [](Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();

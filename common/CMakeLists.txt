@@ -18,6 +18,7 @@ add_library(ca_common STATIC
   eval_request.cpp
   csv_output.cpp
   atomic_write.cpp
+  hdr_image.cpp
   variant.cpp
   parallel.cpp
   compare.cpp
@@ -31,6 +32,9 @@ target_include_directories(ca_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_common
   PUBLIC glm::glm ca_hdf5
   PRIVATE ca_warnings CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::LCMS2)
+# HDR images (common/hdr_image.h): OpenEXR for .exr.
+find_package(OpenEXR REQUIRED CONFIG)
+target_link_libraries(ca_common PRIVATE OpenEXR::OpenEXR)
 
 # Thin command-line tools over ca_common; each only parses its arguments.
 function(ca_common_tool name source)

@@ -452,4 +452,57 @@ double delta_e00(const Rgb& linear1, const Rgb& linear2) {
   return ciede2000(linear_to_lab(linear1), linear_to_lab(linear2));
 }
 
+// ---------------------------------------------------------------------------------------
+// Chromatic adaptation (CAT16)
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+// Li, Li, Wang, Zu, Luo, Cui, Melgosa, Brill & Pointer (2017), "Comprehensive color
+// solutions: CAM16, CAT16, and CAM16-UCS", Color Res. Appl. 42(6), eq. (5).
+constexpr double kM16[3][3] = {{0.401288, 0.650173, -0.051461},
+                               {-0.250268, 1.204414, 0.045854},
+                               {-0.002079, 0.048952, 0.953127}};
+
+std::array<double, 3> to_cat16(const Xyz& c) {
+  std::array<double, 3> r{};
+  for (int i = 0; i < 3; ++i) r[i] = kM16[i][0] * c.x + kM16[i][1] * c.y + kM16[i][2] * c.z;
+  return r;
+}
+
+Xyz from_cat16(const std::array<double, 3>& r) {
+  // The inverse of M16 by cofactors, in double.
+  const double(&m)[3][3] = kM16;
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                     m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  auto cof = [&](int i, int j) {
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+    return m[i1][j1] * m[i2][j2] - m[i1][j2] * m[i2][j1];
+  };
+  double out[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) out[i] += cof(j, i) / det * r[j];
+  return {out[0], out[1], out[2]};
+}
+
+}  // namespace
+
+double cat16_degree_of_adaptation(double adapting_luminance_cdm2, double surround_f) {
+  const double d =
+      surround_f * (1.0 - (1.0 / 3.6) * std::exp((-adapting_luminance_cdm2 - 42.0) / 92.0));
+  return std::clamp(d, 0.0, 1.0);
+}
+
+Xyz cat16_adapt(const Xyz& xyz, const Xyz& source_white, const Xyz& target_white, double degree) {
+  const std::array<double, 3> w = to_cat16(source_white), wr = to_cat16(target_white),
+                              c = to_cat16(xyz);
+  CA_CHECK(w[0] > 0 && w[1] > 0 && w[2] > 0);
+  std::array<double, 3> adapted{};
+  for (int i = 0; i < 3; ++i)
+    adapted[i] =
+        c[i] * (degree * (source_white.y * wr[i]) / (target_white.y * w[i]) + 1.0 - degree);
+  return from_cat16(adapted);
+}
+
 }  // namespace ca

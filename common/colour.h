@@ -1,6 +1,6 @@
 // Colour maths around the working space, linear sRGB (D65): the sRGB transfer function,
 // 8-bit and hex sRGB, CIE XYZ and CIELab (D65), light reflectance value, correlated colour
-// temperature and the CIEDE2000 colour difference.
+// temperature, the CIEDE2000 colour difference and CAT16 chromatic adaptation.
 //
 // Conventions:
 // - Rgb is linear sRGB. "Encoded" means the sRGB transfer function has been applied.
@@ -138,5 +138,18 @@ struct Ciede2000Weights {
 double ciede2000(const Lab& lab1, const Lab& lab2, const Ciede2000Weights& weights = {});
 // CIEDE2000 between two linear sRGB colours (via Lab, D65).
 double delta_e00(const Rgb& linear1, const Rgb& linear2);
+
+// --- Chromatic adaptation (CAT16, Li et al. 2017, as in CAM16) ---
+// Von Kries adaptation in the CAT16 cone-like space (matrix M16), one step from the adapting
+// white to the reference white.
+// Degree of adaptation D = F · (1 − (1/3.6) · exp((−La − 42) / 92)), clamped to [0, 1]; La
+// is the adapting field's luminance in cd/m², F = 1 for an average surround (0.9 dim, 0.8
+// dark).
+double cat16_degree_of_adaptation(double adapting_luminance_cdm2, double surround_f = 1.0);
+// The colour `xyz` seen under `source_white` as it looks under `target_white`, with degree of
+// adaptation `degree` (0: none; 1: complete, the source white itself then maps to the target
+// white scaled by source_white.y / target_white.y). CA_CHECKs that the source white's cone
+// responses are positive.
+Xyz cat16_adapt(const Xyz& xyz, const Xyz& source_white, const Xyz& target_white, double degree);
 
 }  // namespace ca

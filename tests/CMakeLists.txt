@@ -15,6 +15,7 @@ add_executable(common_tests
   common/patches_test.cpp
   common/example_scenes_test.cpp
   common/variant_test.cpp
+  common/hdr_image_test.cpp
 )
 target_link_libraries(common_tests PRIVATE ca_common ca_warnings GTest::gtest_main)
 target_compile_definitions(common_tests PRIVATE
@@ -118,6 +119,8 @@ add_executable(viewer_tests
   viewer/session_test.cpp
   viewer/projector_test.cpp
   viewer/colour_card_test.cpp
+  viewer/display_model_test.cpp
+  viewer/perceived_view_test.cpp
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
 target_link_libraries(viewer_tests PRIVATE PkgConfig::STB CLI11::CLI11)  # colour-card PNG checks, flags
@@ -146,6 +149,19 @@ add_test(NAME ca_view.BadScriptLineNamesFileAndLine
   COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && printf 'size 64x64\\nmaterial nosuch #ffffff\\n' > ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; echo exit=$?")
 set_tests_properties(ca_view.BadScriptLineNamesFileAndLine PROPERTIES FIXTURES_REQUIRED viewer_model
   ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "bad-script.txt:2: material: no material \"nosuch\".*exit=1")
+# --hdr and --display: bad input ends with a message and exit 1, and leaves no file behind.
+add_test(NAME ca_view.HdrToMissingFolderFailsCleanly
+  COMMAND sh -c "$<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --size 64x40 --hdr ${PROJECT_BINARY_DIR}/no-such-folder/view.hdr; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/no-such-folder && echo no-output")
+set_tests_properties(ca_view.HdrToMissingFolderFailsCleanly PROPERTIES FIXTURES_REQUIRED viewer_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "--hdr: cannot write .*view\\.hdr.*exit=1.*no-output")
+add_test(NAME ca_view.HdrWithUnknownExtensionFailsCleanly
+  COMMAND sh -c "rm -f ${PROJECT_BINARY_DIR}/view.tiff; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --size 64x40 --hdr ${PROJECT_BINARY_DIR}/view.tiff; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/view.tiff && echo no-output")
+set_tests_properties(ca_view.HdrWithUnknownExtensionFailsCleanly PROPERTIES FIXTURES_REQUIRED viewer_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "--hdr: .*view\\.tiff.* should end in \\.hdr.*exit=1.*no-output")
+add_test(NAME ca_view.UnknownDisplayFailsCleanly
+  COMMAND sh -c "rm -f ${PROJECT_BINARY_DIR}/never-display.png; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --display filmic --screenshot ${PROJECT_BINARY_DIR}/never-display.png; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/never-display.png && echo no-output")
+set_tests_properties(ca_view.UnknownDisplayFailsCleanly PROPERTIES FIXTURES_REQUIRED viewer_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "--display: \"filmic\" is not one of perceived, photographic.*exit=1.*no-output")
 add_test(NAME ca_precompute.DryRunPrintsAndWritesReport
   COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --dry-run --report ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"dropped_triangles\"' ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"area_m2\"' ${PROJECT_BINARY_DIR}/dry-run-report.json")
 set_tests_properties(ca_precompute.DryRunPrintsAndWritesReport PROPERTIES PASS_REGULAR_EXPRESSION

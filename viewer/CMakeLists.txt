@@ -10,7 +10,9 @@ add_library(ca_viewer STATIC
   tone_map.cpp
   renderer.cpp
   stb_image_write.cpp
+  screenshot_request.cpp
   screenshot.cpp
+  headless.cpp
   smooth_corners.cpp
   projector_compensation.cpp
   projector_calibration.cpp
@@ -22,6 +24,7 @@ add_library(ca_viewer STATIC
   script.cpp
   window_app.cpp
   display_source.cpp
+  display_model.cpp
   cpu_display.cpp
 )
 target_include_directories(ca_viewer PUBLIC ${PROJECT_SOURCE_DIR})

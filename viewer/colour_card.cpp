@@ -15,9 +15,7 @@
 
 #include "common/eval_request.h"
 #include "common/model_file.h"
-#include "viewer/egl_context.h"
-#include "viewer/gpu_evaluator.h"
-#include "viewer/gpu_model.h"
+#include "viewer/headless.h"
 #include "viewer/tone_map.h"
 
 namespace ca {
@@ -58,7 +56,7 @@ std::vector<char> selected_patches(const Model& model, const std::vector<PatchId
 }
 
 CardMaterial card_material(const Model& model, std::uint32_t m, const Rgb& reflectance,
-                           const MaterialSums& s, double k) {
+                           const MaterialSums& s, const DisplayMapping& display) {
   CardMaterial c;
   c.id = MaterialId(m);
   c.name = model.materials[m].name;
@@ -74,8 +72,8 @@ CardMaterial card_material(const Model& model, std::uint32_t m, const Rgb& refle
   c.mean_irradiance = s.area > 0 ? s.irradiance_area / s.area : Rgb();
   c.luminance_cdm2 = c.mean_radiosity.luminance() / kPi;
   c.illuminance_lx = c.mean_irradiance.luminance();
-  c.lit_display = tone_map(c.mean_radiosity / kPi, k);
-  // tone_map() is already encoded; decode so that the 8-bit helpers re-encode it exactly.
+  c.lit_display = display.display(c.mean_radiosity / kPi);
+  // display() is already encoded; decode so that the 8-bit helpers re-encode it exactly.
   const Rgb lit_linear = srgb_decode(c.lit_display);
   c.lit_srgb = srgb8_from_linear(lit_linear);
   c.lit_hex = format_hex_colour(lit_linear);
@@ -86,7 +84,7 @@ CardMaterial card_material(const Model& model, std::uint32_t m, const Rgb& refle
 
 ColourCardData make_colour_card_data(const Model& model, const MaterialState& materials,
                                      const Evaluation& evaluation, const std::vector<PatchId>* room,
-                                     const Daylight& daylight, double ev) {
+                                     const Daylight& daylight, const DisplayMapping& display) {
   CA_CHECK_EQ(evaluation.patch_radiosity.size(), model.patch_count());
   CA_CHECK_EQ(evaluation.patch_irradiance.size(), model.patch_count());
   CA_CHECK_EQ(materials.reflectance.size(), model.materials.size());
@@ -115,15 +113,15 @@ ColourCardData make_colour_card_data(const Model& model, const MaterialState& ma
   data.daylight = describe(daylight);
   data.room = room ? std::to_string(chosen_count) + " patches" : "whole model";
   data.room_area_m2 = room_area;
-  data.ev = ev;
-  const double k = exposure_scale_of_ev(ev);
+  data.ev = display.ev;
+  data.display = display;
   for (std::uint32_t m = 0; m < model.materials.size(); ++m) {
     if (sums[m].patches == 0) continue;
     if (model.materials[m].kind == MaterialKind::Glazing)
       data.glazing.push_back(
           {MaterialId(m), model.materials[m].name, materials.transmittance[m], sums[m].area});
     else
-      data.materials.push_back(card_material(model, m, materials.reflectance[m], sums[m], k));
+      data.materials.push_back(card_material(model, m, materials.reflectance[m], sums[m], display));
   }
   return data;
 }
@@ -187,10 +185,23 @@ std::vector<std::string> note_lines(const ColourCardData& data) {
       "Pure: the reflectance as sRGB (IEC 61966-2-1), CIELab (D65) and LRV = 100 Y,",
       "the CIE luminance factor of the reflectance (white 100).",
       "Lit: the area-weighted mean radiosity B of the material's surfaces in this selection,",
-      std::string("as a flat-shaded room view draws it at EV ") + ev + ": radiance B/\u03c0,",
-      "k = 1/(1.2\u00b72^EV), Reinhard on luminance, sRGB; cd/m\u00b2 and lx: their mean",
-      "luminance and illuminance.",
   };
+  if (data.display.mode == DisplayMode::Photographic) {
+    lines.push_back(std::string("as a flat-shaded room view draws it, photographic at EV ") + ev +
+                    ": radiance B/\u03c0,");
+    lines.push_back(
+        "k = 1/(1.2\u00b72^EV), Reinhard on luminance, sRGB; cd/m\u00b2 and lx: their mean");
+  } else {
+    char la[64];
+    std::snprintf(la, sizeof la, "%.3g", data.display.adapting_luminance);
+    lines.push_back(
+        "as a flat-shaded room view draws it, as perceived by a person adapted to the view:");
+    lines.push_back(std::string("radiance B/\u03c0, CAT16 to the light seen (D ") +
+                    std::to_string(data.display.degree).substr(0, 4) +
+                    "), Ward 1994 contrast scale at La " + la + " cd/m\u00b2;");
+    lines.push_back("sRGB. cd/m\u00b2 and lx: their mean");
+  }
+  lines.push_back("luminance and illuminance.");
   if (!data.glazing.empty()) {
     lines.push_back("Glazing (no surface colour):");
     for (const CardGlazing& g : data.glazing) {
@@ -431,8 +442,11 @@ void draw_header(cairo_t* cr, const PageContent& p, int page) {
   text(cr, kMargin, kMargin + 18, p.data.title, w);
   set_font(cr, 9.5, Weight::Regular);
   char room[200];
-  std::snprintf(room, sizeof room, "Colour card: %s, %.1f m\u00b2, %zu materials; exposure EV %.2f",
-                p.data.room.c_str(), p.data.room_area_m2, p.data.materials.size(), p.data.ev);
+  std::snprintf(room, sizeof room, "Colour card: %s, %.1f m\u00b2, %zu materials; display %s",
+                p.data.room.c_str(), p.data.room_area_m2, p.data.materials.size(),
+                p.data.display.mode == DisplayMode::Perceived
+                    ? "as perceived (lit swatches adapted to the view)"
+                    : ("photographic, EV " + number(p.data.ev)).c_str());
   text(cr, kMargin, kMargin + 36, "Daylight: " + p.data.daylight, w);
   text(cr, kMargin, kMargin + 50, room, w);
   text(cr, kMargin, kMargin + 64, p.colours.note(), w);
@@ -676,16 +690,27 @@ struct Evaluated {
   Daylight daylight;
   Evaluation eval;
   std::optional<Image> view;
-  double ev = 0;
+  DisplayMapping display;
 };
 
-double ev_of(const ScreenshotRequest& shot, const Model& tables, const Evaluation& eval) {
-  std::vector<double> luminance(tables.patch_count());
-  for (std::size_t i = 0; i < luminance.size(); ++i) luminance[i] = eval.patch_luminance(i);
-  return choose_ev(shot.render.exposure, luminance, tables.patch_area);
+// Without a drawn view: the display model from the radiance of the patches (one sample each).
+DisplayMapping display_of(const ScreenshotRequest& shot, const Model& tables,
+                          const Evaluation& eval, const std::optional<std::vector<PatchId>>& room) {
+  std::vector<char> chosen(tables.patch_count(), room ? 0 : 1);
+  if (room)
+    for (PatchId p : *room)
+      if (p.value < chosen.size()) chosen[p.value] = 1;
+  std::vector<ViewSample> seen;
+  for (std::size_t p = 0; p < tables.patch_count(); ++p) {
+    if (!chosen[p]) continue;
+    seen.push_back({eval.patch_radiosity[p] / kPi, eval.patch_irradiance[p],
+                    tables.materials[tables.patch_material[p]].kind == MaterialKind::Diffuse});
+  }
+  return choose_display_mapping(shot.render.display, shot.render.exposure, seen);
 }
 
-Evaluated evaluate_on_cpu(const ScreenshotRequest& shot) {
+Evaluated evaluate_on_cpu(const ScreenshotRequest& shot,
+                          const std::optional<std::vector<PatchId>>& room) {
   Evaluated e;
   Model model = read_model(shot.file);
   e.materials = shot.eval.material_state(model);
@@ -693,36 +718,28 @@ Evaluated evaluate_on_cpu(const ScreenshotRequest& shot) {
   EvaluationOptions options;
   options.tail_closure = !shot.eval.no_tail;
   e.eval = evaluate(model, e.materials, make_light_state(model, e.daylight, e.materials), options);
-  e.ev = ev_of(shot, model, e.eval);
+  e.display = display_of(shot, model, e.eval, room);
   e.tables = std::move(model);
   return e;
 }
 
-Evaluated evaluate_on_gpu(const ScreenshotRequest& shot, std::ostream* log) {
+Evaluated evaluate_on_gpu(const ScreenshotRequest& shot,
+                          const std::optional<std::vector<PatchId>>& room, std::ostream* log) {
   Evaluated e;
-  const ModelFile file(shot.file);
-  e.tables = file.tables();
-  e.materials = shot.eval.material_state(e.tables);
-  e.daylight = shot.eval.daylight(e.tables);
-  const HeadlessContext context;
-  if (log) *log << "ca-view: " << context.renderer() << "\n";
-  GpuModel gpu_model(file);
-  gpu_model.stream_all();
-  GpuEvaluator evaluator(gpu_model);
-  EvaluationOptions options;
-  options.tail_closure = !shot.eval.no_tail;
-  evaluator.set_options(options);
-  evaluator.set_materials(e.materials);
-  evaluator.set_light(make_light_state(e.tables, SkyDome(e.tables.equations.sky_leaf_level),
-                                       e.daylight, e.materials));
-  evaluator.update();
-  e.eval = evaluator.read_back();
-  Renderer renderer(e.tables, evaluator);
+  HeadlessView headless(shot.file, log);
+  headless.evaluate(shot.eval);
+  e.tables = headless.tables();
+  e.materials = headless.materials();
+  e.daylight = headless.daylight();
+  e.eval = headless.evaluator().read_back();
+  Renderer& renderer = headless.renderer();
   const Camera camera = make_camera(e.tables, shot.view, double(shot.width) / shot.height);
   RenderInfo info;
   e.view = renderer.render(camera, shot.width, shot.height, shot.render, &info);
   if (!shot.png.empty()) write_png(*e.view, shot.png);
-  e.ev = shot.render.quantity == DisplayQuantity::Colour ? info.ev : ev_of(shot, e.tables, e.eval);
+  e.display = shot.render.quantity == DisplayQuantity::Colour
+                  ? info.display
+                  : display_of(shot, e.tables, e.eval, room);
   return e;
 }
 
@@ -741,9 +758,9 @@ ColourCardResult render_colour_card(const ScreenshotRequest& shot, const ColourC
   if (!std::filesystem::exists(shot.file)) throw InputError(shot.file + ": no such file");
 
   const auto t0 = std::chrono::steady_clock::now();
-  const Evaluated e = card.cpu ? evaluate_on_cpu(shot) : evaluate_on_gpu(shot, log);
+  const Evaluated e = card.cpu ? evaluate_on_cpu(shot, room) : evaluate_on_gpu(shot, room, log);
   ColourCardData data = make_colour_card_data(e.tables, e.materials, e.eval,
-                                              room ? &*room : nullptr, e.daylight, e.ev);
+                                              room ? &*room : nullptr, e.daylight, e.display);
   if (!card.title.empty()) data.title = card.title;
   CardOutput out =
       write_colour_card(data, e.view ? &*e.view : nullptr, card.pdf, card.png, card.output);
@@ -751,8 +768,8 @@ ColourCardResult render_colour_card(const ScreenshotRequest& shot, const ColourC
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     *log << "ca-view: colour card of " << data.room << ", " << data.materials.size()
-         << " materials, " << out.pages << (out.pages == 1 ? " page" : " pages") << ", EV "
-         << data.ev << "; " << out.colour_space;
+         << " materials, " << out.pages << (out.pages == 1 ? " page" : " pages") << ", "
+         << data.display.describe() << "; " << out.colour_space;
     if (!card.pdf.empty()) *log << " wrote " << card.pdf;
     for (const std::string& f : out.png_files) *log << " " << f;
     *log << " in " << ms << " ms\n";

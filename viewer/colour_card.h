@@ -13,9 +13,9 @@
 //   sRGB and hex, CIELab (D65) and LRV = 100·Y, the CIE 1931 luminance factor of ρ (D65,
 //   sRGB white = 100; common/colour.h lrv()).
 // - Lit appearance: the area-weighted mean radiosity B̄ = Σ A_i B_i / Σ A_i over the
-//   material's patches in the selection; its radiance B̄/π (cd/m² per channel) drawn at the
-//   room view's exposure exactly as a flat-shaded screenshot draws a patch
-//   (viewer/tone_map.h tone_map(): k = 1/(1.2·2^EV), Reinhard on luminance, clamp, sRGB).
+//   material's patches in the selection; its radiance B̄/π (cd/m² per channel) drawn in the
+//   room view's display model exactly as a flat-shaded screenshot draws a patch
+//   (viewer/display_model.h: perceived, or photographic at the view's EV).
 //   The mean is taken before the tone curve, so the swatch is the colour of the mean light.
 //   Mean luminance Y(B̄)/π in cd/m² and mean illuminance Y(H̄) in lx come with it.
 // - Glazing has no surface colour: it is listed apart, with its transmittance and area.
@@ -33,7 +33,7 @@
 #include "common/model.h"
 #include "common/types.h"
 #include "viewer/renderer.h"
-#include "viewer/screenshot.h"
+#include "viewer/screenshot_request.h"
 
 namespace CLI {
 class App;
@@ -77,7 +77,8 @@ struct ColourCardData {
   std::string daylight;  // describe(Daylight)
   std::string room;      // "whole model" or "N patches"
   double room_area_m2 = 0;
-  double ev = 0;                        // exposure of the lit swatches (and of the room view)
+  double ev = 0;                        // photographic exposure (reference with perceived)
+  DisplayMapping display;               // display model of the lit swatches and the room view
   std::vector<CardMaterial> materials;  // in model order, only those in the selection
   std::vector<CardGlazing> glazing;
 };
@@ -87,13 +88,14 @@ struct ColourCardData {
 std::string scene_name(const Model& model);
 
 // The card's numbers for the patches of `room` (nullptr: the whole model). `evaluation`
-// belongs to `materials` and the light described by `daylight`; `ev` is the room view's
-// exposure (RenderInfo::ev, or choose_ev() of the same patches). A patch id repeated in
+// belongs to `materials` and the light described by `daylight`; `display` is the room view's
+// display model (RenderInfo::display, or choose_display_mapping() of the selection's patch
+// radiances). A patch id repeated in
 // `room` counts once. InputError when `room` is empty or names a patch the model lacks;
 // CA_CHECKs that the evaluation and material state fit the model.
 ColourCardData make_colour_card_data(const Model& model, const MaterialState& materials,
                                      const Evaluation& evaluation, const std::vector<PatchId>* room,
-                                     const Daylight& daylight, double ev);
+                                     const Daylight& daylight, const DisplayMapping& display);
 
 // "0-99,120,130-140" → those patch ids in the order given. InputError naming `flag`
 // for anything else (empty items, a range that runs backwards, a number too large).
@@ -189,13 +191,13 @@ struct ColourCardResult {
 
 // The whole job: opens shot.file, evaluates shot.eval (GPU, or CPU with card.cpu), renders
 // the room view with shot.view, shot.render and shot.width × shot.height (also written to
-// shot.png when that is set) and writes the card with the view's exposure (RenderInfo::ev).
-// Without a colour view (card.cpu, or false colour) the exposure is choose_ev() of
-// shot.render.exposure over the evaluated patches; the renderer's automatic exposure may
-// also weigh what it draws beyond the evaluation (the view through glazing), so give a
-// manual EV where a CPU card must match a GPU view exactly. Progress goes to `log` (may be
-// null). InputError for a missing or bad file and bad flags; gl::GlError if the context
-// fails.
+// shot.png when that is set) and writes the card in the view's display model
+// (RenderInfo::display). Without a colour view (card.cpu, or false colour) the display model
+// is chosen from the radiance of the selection's patches, one sample each; the renderer's
+// comes from the pixels it draws (the view through glazing included), so give the
+// photographic display at a manual EV where a CPU card must match a GPU view exactly. Progress goes
+// to `log` (may be null). InputError for a missing or bad file and bad flags; gl::GlError if the
+// context fails.
 ColourCardResult render_colour_card(const ScreenshotRequest& shot, const ColourCardRequest& card,
                                     std::ostream* log);
 

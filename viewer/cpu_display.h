@@ -22,6 +22,7 @@ class CpuDisplay : public DisplaySource {
   void update(const MaterialState& materials, const LightState& light);
   const Evaluation& evaluation() const { return evaluation_; }
   const gl::Buffer& patch_display() const override { return display_; }
+  std::vector<Rgb> patch_irradiance() const override { return evaluation_.patch_irradiance; }
 
  private:
   const Model& model_;

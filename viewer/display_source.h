@@ -24,6 +24,9 @@ class DisplaySource {
  public:
   virtual ~DisplaySource() = default;
   virtual const gl::Buffer& patch_display() const = 0;
+  // Per patch the irradiance (lx per channel) of the last evaluation, on the CPU: the colour
+  // of the light that falls on what is in view, for the display's chromatic adaptation.
+  virtual std::vector<Rgb> patch_irradiance() const = 0;
 };
 
 // Per patch: 0 for opaque patches; for glazing, τ times the unobstructed daylight on its

@@ -113,7 +113,10 @@ struct GpuEvaluator::Impl {
   bool run_sums_valid = false, run_sums_with_terms = false;
 
   Impl(const GpuModel& m, GpuPrecision precision)
-      : model(m), fp64(precision == GpuPrecision::Double), real(fp64), dome(m.tables().equations.sky_leaf_level) {
+      : model(m),
+        fp64(precision == GpuPrecision::Double),
+        real(fp64),
+        dome(m.tables().equations.sky_leaf_level) {
     const Model& t = model.tables();
     sky_runs = gl::Program::compute(shaders::sky_runs(fp64));
     term_runs = gl::Program::compute(shaders::term_runs(fp64));
@@ -151,7 +154,9 @@ struct GpuEvaluator::Impl {
       if (t.materials[pmat].kind != MaterialKind::Glazing) cap_materials[pmat] = 1.0;
   }
 
-  static std::uint32_t workgroups(std::uint32_t n) { return (n + shaders::kLocalSize - 1) / shaders::kLocalSize; }
+  static std::uint32_t workgroups(std::uint32_t n) {
+    return (n + shaders::kLocalSize - 1) / shaders::kLocalSize;
+  }
 
   void dispatch(const gl::Program& p, std::uint32_t n) {
     if (n == 0) return;
@@ -165,14 +170,21 @@ struct GpuEvaluator::Impl {
 
   void set_real3(const gl::Program& p, const char* name, double x, double y, double z) {
     const GLint loc = p.uniform(name);
-    if (fp64) CA_GL(glProgramUniform3d(p.id(), loc, x, y, z));
-    else CA_GL(glProgramUniform3f(p.id(), loc, static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)));
+    if (fp64)
+      CA_GL(glProgramUniform3d(p.id(), loc, x, y, z));
+    else
+      CA_GL(glProgramUniform3f(p.id(), loc, static_cast<float>(x), static_cast<float>(y),
+                               static_cast<float>(z)));
   }
-  void set_real3(const gl::Program& p, const char* name, const Rgb& c) { set_real3(p, name, c.r, c.g, c.b); }
+  void set_real3(const gl::Program& p, const char* name, const Rgb& c) {
+    set_real3(p, name, c.r, c.g, c.b);
+  }
   void set_real(const gl::Program& p, const char* name, double v) {
     const GLint loc = p.uniform(name);
-    if (fp64) CA_GL(glProgramUniform1d(p.id(), loc, v));
-    else CA_GL(glProgramUniform1f(p.id(), loc, static_cast<float>(v)));
+    if (fp64)
+      CA_GL(glProgramUniform1d(p.id(), loc, v));
+    else
+      CA_GL(glProgramUniform1f(p.id(), loc, static_cast<float>(v)));
   }
   void set_uint(const gl::Program& p, const char* name, std::uint32_t v) {
     CA_GL(glProgramUniform1ui(p.id(), p.uniform(name), v));
@@ -182,7 +194,8 @@ struct GpuEvaluator::Impl {
   }
 
   void set_sun(const gl::Program& p) {
-    set_real3(p, "sun_direction", light.sun_direction.x, light.sun_direction.y, light.sun_direction.z);
+    set_real3(p, "sun_direction", light.sun_direction.x, light.sun_direction.y,
+              light.sun_direction.z);
     set_real(p, "sun_normal_lx", light.sun_normal_lx);
     std::uint32_t nodes[16] = {};
     CA_CHECK_LE(light.sun_nodes.size(), 16u);
@@ -247,7 +260,8 @@ struct GpuEvaluator::Impl {
     std::vector<Rgb> rho(t.materials.size()), e(t.materials.size());
     for (std::size_t m = 0; m < t.materials.size(); ++m) {
       if (t.materials[m].kind != MaterialKind::Glazing) rho[m] = materials.reflectance[m];
-      if (t.materials[m].kind == MaterialKind::Emitter) e[m] = t.materials[m].exitance * materials.emitter_scale[m];
+      if (t.materials[m].kind == MaterialKind::Emitter)
+        e[m] = t.materials[m].exitance * materials.emitter_scale[m];
     }
     reflect = real.buffer(flatten(rho));
     exitance = real.buffer(flatten(e));
@@ -324,7 +338,9 @@ struct GpuEvaluator::Impl {
         for (int c = 0; c < 3; ++c) cap[c] = std::max(cap[c], materials.reflectance[m][c]);
     Rgb d;
     for (int c = 0; c < 3; ++c)
-      d[c] = before[c] > 0 ? std::clamp(last[c] / before[c], 0.0, std::min(cap[c], options.max_ratio)) : 0.0;
+      d[c] = before[c] > 0
+                 ? std::clamp(last[c] / before[c], 0.0, std::min(cap[c], options.max_ratio))
+                 : 0.0;
     return d;
   }
 
@@ -422,7 +438,9 @@ Evaluation GpuEvaluator::read_back() const {
   const std::vector<double> b = m.real.download(m.radiosity, 3 * n);
   const std::vector<double> hs = m.real.download(m.sets[1].irradiance, 3 * ns);
   Evaluation e;
-  auto rgb = [](const std::vector<double>& v, std::size_t i) { return Rgb(v[3 * i], v[3 * i + 1], v[3 * i + 2]); };
+  auto rgb = [](const std::vector<double>& v, std::size_t i) {
+    return Rgb(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
+  };
   for (std::size_t i = 0; i < n; ++i) {
     e.patch_irradiance.push_back(rgb(h, i));
     e.patch_radiosity.push_back(rgb(b, i));
@@ -432,5 +450,14 @@ Evaluation GpuEvaluator::read_back() const {
 }
 
 const gl::Buffer& GpuEvaluator::patch_display() const { return impl_->display; }
+
+std::vector<Rgb> GpuEvaluator::patch_irradiance() const {
+  const Impl& m = *impl_;
+  const std::size_t n = m.sets[0].count;
+  const std::vector<double> h = m.real.download(m.sets[0].irradiance, 3 * n);
+  std::vector<Rgb> out(n);
+  for (std::size_t i = 0; i < n; ++i) out[i] = Rgb(h[3 * i], h[3 * i + 1], h[3 * i + 2]);
+  return out;
+}
 
 }  // namespace ca

@@ -19,8 +19,8 @@
 #include <vector>
 
 #include "common/evaluator.h"
-#include "viewer/gl.h"
 #include "viewer/display_source.h"
+#include "viewer/gl.h"
 #include "viewer/gpu_model.h"
 
 namespace ca {
@@ -74,6 +74,7 @@ class GpuEvaluator : public DisplaySource {
   // light arriving on its front passed through, i.e. what the window looks like from behind
   // when the outside is taken as uniformly bright (the viewer does not draw the sky itself).
   const gl::Buffer& patch_display() const override;
+  std::vector<Rgb> patch_irradiance() const override;
 
  private:
   struct Impl;

@@ -9,9 +9,7 @@
 #include "common/error.h"
 #include "common/json_reader.h"
 #include "common/model_file.h"
-#include "viewer/egl_context.h"
-#include "viewer/gpu_evaluator.h"
-#include "viewer/gpu_model.h"
+#include "viewer/headless.h"
 
 namespace ca {
 
@@ -164,11 +162,8 @@ ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation&
   const Model& m = view.tables();
   CA_CHECK_EQ(evaluation.patch_radiosity.size(), m.patch_count());
   std::vector<Rgb> radiance(m.patch_count());
-  std::vector<double> luminance(m.patch_count());
-  for (std::size_t p = 0; p < radiance.size(); ++p) {
+  for (std::size_t p = 0; p < radiance.size(); ++p)
     radiance[p] = evaluation.patch_radiosity[p] / kPi;
-    luminance[p] = radiance[p].luminance();
-  }
   std::vector<Rgb> corners;
   if (settings.shading == Shading::Smooth) corners = corner_values(m, view.corners(), radiance);
   const std::vector<Rgb>* corner_ptr = settings.shading == Shading::Smooth ? &corners : nullptr;
@@ -201,8 +196,13 @@ ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation&
             overreach(sample_at(i), output, view.designed_radiance(i, radiance, corner_ptr)));
     frame.scale = fit_scale(std::move(reach), settings.fit_fraction);
   }
-  frame.preview_ev = choose_ev(settings.exposure, luminance, m.patch_area);
-  const double k = exposure_scale_of_ev(frame.preview_ev);
+  std::vector<ViewSample> seen;
+  for (std::size_t i = 0; i < n; ++i)
+    if (lit(i))
+      seen.push_back({view.designed_radiance(i, radiance, corner_ptr),
+                      evaluation.patch_irradiance[view.patch_ids()[i]], true});
+  frame.preview_display = choose_display_mapping(settings.display, settings.exposure, seen);
+  frame.preview_ev = frame.preview_display.ev;
 
   frame.input = blank(w, h);
   frame.mask = blank(w, h);
@@ -215,7 +215,7 @@ ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation&
     frame.too_bright += c.too_bright;
     frame.too_dark += c.too_dark;
     put(&frame.input, i, c.input);
-    const Rgb shown = tone_map(designed, k);
+    const Rgb shown = frame.preview_display.display(designed);
     put(&frame.preview, i, shown);
     const Rgb grey = Rgb::gray(0.6 * shown.luminance());
     put(&frame.mask, i,
@@ -228,28 +228,15 @@ ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation&
 ProjectorFrame render_projector_image(const ProjectorRequest& request, std::ostream* log) {
   if (request.png.empty()) throw InputError("--projector-out: give the PNG to write");
   check_settings(request.settings);
-  if (!std::filesystem::exists(request.file)) throw InputError(request.file + ": no such file");
   const ProjectorCalibration calibration = load_projector_calibration(request.calibration);
-  const ModelFile file(request.file);
-  const Model& tables = file.tables();
+  const auto t0 = std::chrono::steady_clock::now();
+  HeadlessView headless(request.file);
+  const Model& tables = headless.tables();
   const SurfaceReflectance surface = SurfaceReflectance::load(
       request.surface, tables, calibration.intrinsics.width, calibration.intrinsics.height);
-  const MaterialState materials = request.eval.material_state(tables);
-  const Daylight daylight = request.eval.daylight(tables);
-
-  const HeadlessContext context;
-  const auto t0 = std::chrono::steady_clock::now();
-  GpuModel gpu_model(file);
-  gpu_model.stream_all();
-  GpuEvaluator evaluator(gpu_model);
-  EvaluationOptions options;
-  options.tail_closure = !request.eval.no_tail;
-  evaluator.set_options(options);
-  evaluator.set_materials(materials);
-  evaluator.set_light(
-      make_light_state(tables, SkyDome(tables.equations.sky_leaf_level), daylight, materials));
-  evaluator.update();
-  Renderer renderer(tables, evaluator);
+  headless.evaluate(request.eval);
+  GpuEvaluator& evaluator = headless.evaluator();
+  Renderer& renderer = headless.renderer();
   const ProjectorView view(tables, calibration, renderer);
   const ProjectorFrame frame =
       compensate_projector(view, evaluator.read_back(), surface, request.settings);
@@ -260,8 +247,8 @@ ProjectorFrame render_projector_image(const ProjectorRequest& request, std::ostr
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     *log << "ca-view: projector " << view.width() << "x" << view.height() << " from "
-         << calibration.file << " (" << context.renderer() << "); " << describe(daylight)
-         << "; surfaces: " << surface.description() << "\n"
+         << calibration.file << " (" << headless.context().renderer() << "); "
+         << describe(headless.daylight()) << "; surfaces: " << surface.description() << "\n"
          << "ca-view: " << frame.surface_pixels
          << " pixels on surfaces; targets = designed radiance x " << format_number(frame.scale, 4)
          << (request.settings.scale ? "" : " (fit)") << "; too bright "

@@ -66,16 +66,19 @@ struct ProjectorSettings {
   std::optional<double> scale;
   double fit_fraction = 0.95;
   Shading shading = Shading::Smooth;
-  ExposureSetting exposure;  // for the preview only
+  DisplayMode display = DisplayMode::Perceived;  // for the preview only
+  ExposureSetting exposure;                      // for the preview only
 };
 
 struct ProjectorFrame {
   Image input;    // what to project: the projector's input values, black off the surfaces
   Image mask;     // black: no surface; grey: reachable; red: too bright (dimmed, hue kept);
                   // blue: too dark (below ambient + black level); magenta: both
-  Image preview;  // the designed appearance from the projector, tone-mapped as ca-view does
+  Image preview;  // the designed appearance from the projector, in ca-view's display model
+                  // (viewer/display_model.h) chosen from the surface pixels
   double scale = 1;
   double preview_ev = 0;
+  DisplayMapping preview_display;
   std::size_t surface_pixels = 0, too_bright = 0, too_dark = 0;
 };
 

@@ -80,11 +80,16 @@ void main() {
 }
 )";
 
-// The formulas of viewer/tone_map.h.
+// The formulas of viewer/tone_map.h and viewer/display_model.h.
 const char* kDisplayFragment = R"(#version 450
 uniform sampler2D hdr;
 uniform int quantity;      // 0 colour, 1 false luminance, 2 false illuminance
-uniform float k;           // exposure scale
+uniform float k;           // exposure scale (photographic)
+const int kCurvePoints = 64;
+uniform bool perceived;    // the perceived display model (viewer/display_model.h)
+uniform mat3 adaptation;   // CAT16 to D65, on linear sRGB
+uniform float curve[kCurvePoints];  // log10 display fraction over log_lo .. log_hi (log10 cd/m2)
+uniform float log_lo, log_hi;
 uniform float lo, hi;      // false-colour scale
 uniform vec4 legend;       // x0, y0, x1, y1 in window pixels (origin bottom left); x1 < x0: none
 out vec4 colour;
@@ -108,7 +113,23 @@ void main() {
   }
   vec4 v = texelFetch(hdr, ivec2(p), 0);
   if (v.a < 0.0) { colour = vec4(0.2, 0.2, 0.22, 1.0); return; }  // background
-  if (quantity == 0) {
+  if (quantity == 0 && perceived) {
+    vec3 c = adaptation * max(v.rgb, vec3(0.0));
+    float y = dot(c, kLuminance);
+    if (!(y > 0.0)) { colour = vec4(0.0, 0.0, 0.0, 1.0); return; }
+    float x = log(max(y, 1e-4)) / log(10.0);
+    float t = (x - log_lo) / (log_hi - log_lo) * float(kCurvePoints - 1);
+    float d;
+    if (t <= 0.0) d = curve[0] + (x - log_lo);
+    else if (t >= float(kCurvePoints - 1)) d = curve[kCurvePoints - 1];
+    else {
+      int i = int(t);
+      d = mix(curve[i], curve[i + 1], t - float(i));
+    }
+    vec3 shown = c * (pow(10.0, d) / y);
+    shown /= max(1.0, max(shown.r, max(shown.g, shown.b)));  // out of gamut: darker, same hue
+    colour = vec4(encode(clamp(shown, 0.0, 1.0)), 1.0);
+  } else if (quantity == 0) {
     vec3 c = k * max(v.rgb, vec3(0.0));
     float y = dot(c, kLuminance);
     vec3 m = y > 0.0 ? c / (1.0 + y) : vec3(0.0);
@@ -160,6 +181,7 @@ struct Renderer::Impl {
   gl::Buffer positions, triangles, corner_offsets, corner_patches, areas, corners;
   gl::Buffer layout_positions{16};  // empty: the model's own geometry
   gl::Buffer two_sided;
+  std::vector<std::uint32_t> glazing;  // per patch: 1 for glazing
   bool use_layout = false;
   gl::Program smooth, patch_program, display_program, text_program;
   gl::VertexArray empty_vao, text_vao;
@@ -205,8 +227,9 @@ struct Renderer::Impl {
     triangles = gl::Buffer(tri.size() * 4, tri.data());
     const SmoothCorners around = ca::smooth_corners(t);
     corner_offsets = gl::Buffer(around.offsets.size() * 4, around.offsets.data());
-    corner_patches = gl::Buffer(std::max<std::size_t>(4, around.patches.size() * 4), around.patches.empty() ? nullptr : around.patches.data());
-    std::vector<std::uint32_t> glazing(std::max<std::size_t>(1, patches));
+    corner_patches = gl::Buffer(std::max<std::size_t>(4, around.patches.size() * 4),
+                                around.patches.empty() ? nullptr : around.patches.data());
+    glazing.assign(std::max<std::size_t>(1, patches), 0);
     for (std::size_t p = 0; p < patches; ++p)
       glazing[p] = t.materials[t.patch_material[p]].kind == MaterialKind::Glazing ? 1 : 0;
     two_sided = gl::Buffer(glazing.size() * 4, glazing.data());
@@ -241,11 +264,50 @@ struct Renderer::Impl {
     evaluator.patch_display().download(0, d.size() * 4, d.data());
     std::vector<double> v(patches);
     for (std::size_t i = 0; i < patches; ++i)
-      v[i] = illuminance ? d[4 * i + 3] : Rgb(d[4 * i], d[4 * i + 1], d[4 * i + 2]).luminance() / kPi;
+      v[i] =
+          illuminance ? d[4 * i + 3] : Rgb(d[4 * i], d[4 * i + 1], d[4 * i + 2]).luminance() / kPi;
     return v;
   }
 
-  void draw_text(const std::vector<std::pair<glm::vec2, std::string>>& labels, int width, int height) {
+  // The radiance (cd/m² per channel) of the drawn pixels of the last pass 1, every pixel
+  // or a regular subsample of at most ~65,000.
+  // The drawn pixels of the last pass 1 (every pixel, or a regular subsample of at most
+  // ~65,000): radiance and, with `with_light`, the irradiance of the patch drawn there.
+  std::vector<ViewSample> visible_samples(bool with_light) const {
+    const std::vector<float> hdr_pixels = read_hdr();
+    const std::size_t n = std::size_t(target_width) * target_height;
+    const int step =
+        std::max(1, static_cast<int>(std::sqrt(double(n) / 65536.0)) + (n > 65536 ? 1 : 0));
+    std::vector<std::uint32_t> id(n);
+    CA_GL(glGetTextureImage(ids->id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                            static_cast<GLsizei>(n * 4), id.data()));
+    const std::vector<Rgb> irradiance =
+        with_light ? evaluator.patch_irradiance() : std::vector<Rgb>();
+    std::vector<ViewSample> out;
+    for (int y = 0; y < target_height; y += step)
+      for (int x = 0; x < target_width; x += step) {
+        const std::size_t i = std::size_t(y) * target_width + x;
+        const float* v = &hdr_pixels[4 * i];
+        if (v[3] < 0) continue;
+        ViewSample s;
+        s.radiance = Rgb(v[0], v[1], v[2]);
+        const bool patch = id[i] < patches;
+        s.surface = patch && !glazing[id[i]];
+        if (patch && id[i] < irradiance.size()) s.light = irradiance[id[i]];
+        out.push_back(s);
+      }
+    return out;
+  }
+
+  std::vector<float> read_hdr() const {
+    std::vector<float> pixels(4 * std::size_t(target_width) * target_height);
+    CA_GL(glGetTextureImage(hdr->id(), 0, GL_RGBA, GL_FLOAT,
+                            static_cast<GLsizei>(pixels.size() * 4), pixels.data()));
+    return pixels;
+  }
+
+  void draw_text(const std::vector<std::pair<glm::vec2, std::string>>& labels, int width,
+                 int height) {
     // stb_easy_font: quads of 4 vertices {x, y, z, rgba8}; drawn twice, shadow first.
     std::vector<float> tris;
     for (int pass = 0; pass < 2; ++pass)
@@ -254,7 +316,8 @@ struct Renderer::Impl {
         std::string copy = text;
         unsigned char colour[4] = {255, 255, 255, 255};
         const float scale = 2;
-        const int quads = stb_easy_font_print(0, 0, copy.data(), colour, buffer.data(), static_cast<int>(buffer.size()));
+        const int quads = stb_easy_font_print(0, 0, copy.data(), colour, buffer.data(),
+                                              static_cast<int>(buffer.size()));
         const float* q = reinterpret_cast<const float*>(buffer.data());
         const float shade = pass == 0 ? 0.0f : 1.0f;
         const float shift = pass == 0 ? 1.5f : 0.0f;
@@ -262,7 +325,8 @@ struct Renderer::Impl {
           const int order[6] = {0, 1, 2, 0, 2, 3};
           for (int k : order) {
             const float* v = q + 4 * (4 * i + k);
-            tris.insert(tris.end(), {at.x + scale * v[0] + shift, at.y + scale * v[1] + shift, shade, shade, shade, 1});
+            tris.insert(tris.end(), {at.x + scale * v[0] + shift, at.y + scale * v[1] + shift,
+                                     shade, shade, shade, 1});
           }
         }
       }
@@ -276,7 +340,8 @@ struct Renderer::Impl {
     CA_GL(glVertexArrayAttribBinding(text_vao.id(), 0, 0));
     CA_GL(glVertexArrayAttribBinding(text_vao.id(), 1, 0));
     text_program.use();
-    CA_GL(glProgramUniform2f(text_program.id(), text_program.uniform("size"), float(width), float(height)));
+    CA_GL(glProgramUniform2f(text_program.id(), text_program.uniform("size"), float(width),
+                             float(height)));
     CA_GL(glBindVertexArray(text_vao.id()));
     CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris.size() / 6)));
   }
@@ -297,7 +362,8 @@ void Renderer::set_layout(const std::vector<std::array<Vec3, 3>>* corners) {
   for (const auto& tri : *corners)
     for (const Vec3& v : tri)
       for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(v[k] - m.origin[k]));
-  m.layout_positions = gl::Buffer(std::max<std::size_t>(16, pos.size() * 4), pos.empty() ? nullptr : pos.data());
+  m.layout_positions =
+      gl::Buffer(std::max<std::size_t>(16, pos.size() * 4), pos.empty() ? nullptr : pos.data());
 }
 
 Image Renderer::render(const Camera& camera, int width, int height, const RenderSettings& settings,
@@ -323,15 +389,14 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   RenderInfo local;
   RenderInfo& out = info ? *info : local;
   const bool false_colour = settings.quantity != DisplayQuantity::Colour;
-  const std::vector<double> values = m.patch_values(settings.quantity == DisplayQuantity::FalseIlluminance);
+  const std::vector<double> values =
+      m.patch_values(settings.quantity == DisplayQuantity::FalseIlluminance);
   if (false_colour) {
     false_colour_range(values, m.tables.patch_area, &out.false_lo, &out.false_hi);
     if (settings.false_lo) out.false_lo = *settings.false_lo;
     if (settings.false_hi) out.false_hi = *settings.false_hi;
     if (!(out.false_lo > 0 && out.false_hi > out.false_lo))
       throw InputError("--false-range: needs 0 < LO < HI");
-  } else {
-    out.ev = choose_ev(settings.exposure, values, m.tables.patch_area);
   }
 
   // Pass 1: radiance and patch ids.
@@ -358,14 +423,24 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   (smooth ? m.corners : m.evaluator.patch_display()).bind_storage(2);
   m.layout_positions.bind_storage(3);
   m.two_sided.bind_storage(4);
-  CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("use_layout"), m.use_layout ? 1 : 0));
+  CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("use_layout"),
+                           m.use_layout ? 1 : 0));
   const glm::mat4 vp(camera.view_projection(double(width) / height));
-  CA_GL(glProgramUniformMatrix4fv(m.patch_program.id(), m.patch_program.uniform("view_projection"), 1, GL_FALSE, &vp[0][0]));
-  CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("per_corner"), smooth ? 1 : 0));
+  CA_GL(glProgramUniformMatrix4fv(m.patch_program.id(), m.patch_program.uniform("view_projection"),
+                                  1, GL_FALSE, &vp[0][0]));
+  CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("per_corner"),
+                           smooth ? 1 : 0));
   m.patch_program.use();
   CA_GL(glBindVertexArray(m.empty_vao.id()));
   CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
   CA_GL(glDisable(GL_DEPTH_TEST));
+
+  // The display model, from the pixels in view.
+  if (!false_colour)
+    out.display =
+        choose_display_mapping(settings.display, settings.exposure,
+                               m.visible_samples(settings.display == DisplayMode::Perceived));
+  out.ev = out.display.ev;
 
   // Pass 2: display values (and the legend bar), then the legend's labels.
   CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, m.display_fbo->id()));
@@ -373,7 +448,18 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   CA_GL(glBindTextureUnit(0, m.hdr->id()));
   CA_GL(glProgramUniform1i(d.id(), d.uniform("hdr"), 0));
   CA_GL(glProgramUniform1i(d.id(), d.uniform("quantity"), static_cast<int>(settings.quantity)));
-  CA_GL(glProgramUniform1f(d.id(), d.uniform("k"), static_cast<float>(exposure_scale_of_ev(out.ev))));
+  CA_GL(
+      glProgramUniform1f(d.id(), d.uniform("k"), static_cast<float>(exposure_scale_of_ev(out.ev))));
+  CA_GL(glProgramUniform1i(d.id(), d.uniform("perceived"),
+                           out.display.mode == DisplayMode::Perceived ? 1 : 0));
+  const glm::mat3 adaptation(out.display.adaptation);
+  CA_GL(glProgramUniformMatrix3fv(d.id(), d.uniform("adaptation"), 1, GL_FALSE, &adaptation[0][0]));
+  std::array<float, DisplayMapping::kCurvePoints> curve;
+  std::copy(out.display.curve.begin(), out.display.curve.end(), curve.begin());
+  CA_GL(
+      glProgramUniform1fv(d.id(), d.uniform("curve"), DisplayMapping::kCurvePoints, curve.data()));
+  CA_GL(glProgramUniform1f(d.id(), d.uniform("log_lo"), static_cast<float>(out.display.log_lo)));
+  CA_GL(glProgramUniform1f(d.id(), d.uniform("log_hi"), static_cast<float>(out.display.log_hi)));
   CA_GL(glProgramUniform1f(d.id(), d.uniform("lo"), static_cast<float>(out.false_lo)));
   CA_GL(glProgramUniform1f(d.id(), d.uniform("hi"), static_cast<float>(out.false_hi)));
   const bool legend = false_colour && settings.legend;
@@ -410,41 +496,62 @@ Image Renderer::read_image() const {
   image.rgba.resize(4 * std::size_t(m.target_width) * m.target_height);
   std::vector<std::uint8_t> rows(image.rgba.size());
   CA_GL(glPixelStorei(GL_PACK_ALIGNMENT, 1));
-  CA_GL(glGetTextureImage(m.ldr->id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rows.size()), rows.data()));
+  CA_GL(glGetTextureImage(m.ldr->id(), 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                          static_cast<GLsizei>(rows.size()), rows.data()));
   const std::size_t stride = 4 * std::size_t(m.target_width);
   for (int y = 0; y < m.target_height; ++y)  // GL's first row is the bottom one
-    std::copy_n(rows.data() + (m.target_height - 1 - y) * stride, stride, image.rgba.data() + y * stride);
+    std::copy_n(rows.data() + (m.target_height - 1 - y) * stride, stride,
+                image.rgba.data() + y * stride);
   return image;
+}
+
+std::vector<float> Renderer::read_radiance() const {
+  const Impl& m = *impl_;
+  CA_CHECK(m.hdr != nullptr);
+  const std::vector<float> rgba = m.read_hdr();
+  const std::size_t w = std::size_t(m.target_width);
+  std::vector<float> out(3 * w * m.target_height);
+  for (int y = 0; y < m.target_height; ++y)  // GL's first row is the bottom one
+    for (std::size_t x = 0; x < w; ++x) {
+      const float* v = &rgba[4 * ((m.target_height - 1 - y) * w + x)];
+      for (int c = 0; c < 3; ++c) out[3 * (y * w + x) + c] = v[3] >= 0 ? v[c] : 0.0f;
+    }
+  return out;
 }
 
 std::vector<std::uint32_t> Renderer::read_patch_ids() const {
   const Impl& m = *impl_;
   CA_CHECK(m.ids != nullptr);
-  std::vector<std::uint32_t> flipped(std::size_t(m.target_width) * m.target_height), out(flipped.size());
-  CA_GL(glGetTextureImage(m.ids->id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, static_cast<GLsizei>(flipped.size() * 4),
-                          flipped.data()));
+  std::vector<std::uint32_t> flipped(std::size_t(m.target_width) * m.target_height),
+      out(flipped.size());
+  CA_GL(glGetTextureImage(m.ids->id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT,
+                          static_cast<GLsizei>(flipped.size() * 4), flipped.data()));
   for (int y = 0; y < m.target_height; ++y)
-    std::copy_n(flipped.data() + std::size_t(m.target_height - 1 - y) * m.target_width, m.target_width, out.data() + std::size_t(y) * m.target_width);
+    std::copy_n(flipped.data() + std::size_t(m.target_height - 1 - y) * m.target_width,
+                m.target_width, out.data() + std::size_t(y) * m.target_width);
   return out;
 }
 
 std::uint32_t Renderer::patch_at(int x, int y) const {
   const Impl& m = *impl_;
-  if (!m.ids || x < 0 || y < 0 || x >= m.target_width || y >= m.target_height) return RenderInfo::kNoPatch;
+  if (!m.ids || x < 0 || y < 0 || x >= m.target_width || y >= m.target_height)
+    return RenderInfo::kNoPatch;
   std::uint32_t id = RenderInfo::kNoPatch;
-  CA_GL(glGetTextureSubImage(m.ids->id(), 0, x, m.target_height - 1 - y, 0, 1, 1, 1, GL_RED_INTEGER, GL_UNSIGNED_INT, 4, &id));
+  CA_GL(glGetTextureSubImage(m.ids->id(), 0, x, m.target_height - 1 - y, 0, 1, 1, 1, GL_RED_INTEGER,
+                             GL_UNSIGNED_INT, 4, &id));
   return id;
 }
 
 void Renderer::blit(int x, int y, int width, int height) const {
   const Impl& m = *impl_;
   CA_CHECK(m.display_fbo != nullptr);
-  CA_GL(glBlitNamedFramebuffer(m.display_fbo->id(), 0, 0, 0, m.target_width, m.target_height, x, y, x + width, y + height,
-                               GL_COLOR_BUFFER_BIT, GL_NEAREST));
+  CA_GL(glBlitNamedFramebuffer(m.display_fbo->id(), 0, 0, 0, m.target_width, m.target_height, x, y,
+                               x + width, y + height, GL_COLOR_BUFFER_BIT, GL_NEAREST));
 }
 
 void write_png(const Image& image, const std::string& path) {
-  if (stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(), 4 * image.width) == 0)
+  if (stbi_write_png(path.c_str(), image.width, image.height, 4, image.rgba.data(),
+                     4 * image.width) == 0)
     throw InputError("--screenshot: cannot write PNG \"" + path + "\"");
 }
 

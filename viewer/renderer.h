@@ -15,6 +15,7 @@
 
 #include "common/model.h"
 #include "viewer/camera.h"
+#include "viewer/display_model.h"
 #include "viewer/gl.h"
 #include "viewer/gpu_evaluator.h"
 #include "viewer/tone_map.h"
@@ -30,6 +31,7 @@ DisplayQuantity parse_display_quantity(const std::string& name);
 struct RenderSettings {
   Shading shading = Shading::Smooth;
   DisplayQuantity quantity = DisplayQuantity::Colour;
+  DisplayMode display = DisplayMode::Perceived;  // colour: perceived or photographic
   ExposureSetting exposure;
   std::optional<double> false_lo, false_hi;  // cd/m² or lx; default from the patches
   bool legend = true;                        // with false colour
@@ -43,8 +45,9 @@ struct Image {
 };
 
 struct RenderInfo {
-  double ev = 0;                     // the exposure used (colour)
-  double false_lo = 0, false_hi = 0; // the scale used (false colour)
+  double ev = 0;           // the exposure used (colour; photographic auto EV with perceived)
+  DisplayMapping display;  // the display model used (colour), from the pixels in view
+  double false_lo = 0, false_hi = 0;     // the scale used (false colour)
   std::vector<std::uint32_t> patch_ids;  // per pixel, top row first; kNoPatch where none
   static constexpr std::uint32_t kNoPatch = 0xffffffffu;
 };
@@ -64,10 +67,14 @@ class Renderer {
 
   // Draws into the renderer's own targets (kept while the size stays the same); `info` gets
   // the exposure or the false-colour scale, not the ids.
-  void draw(const Camera& camera, int width, int height, const RenderSettings& settings, RenderInfo* info);
-  Image read_image() const;                       // of the last draw
+  void draw(const Camera& camera, int width, int height, const RenderSettings& settings,
+            RenderInfo* info);
+  Image read_image() const;  // of the last draw
+  // The linear radiance (cd/m² per channel) of the last draw before any display mapping,
+  // r, g, b per pixel, top row first; 0 where no patch was drawn.
+  std::vector<float> read_radiance() const;
   std::vector<std::uint32_t> read_patch_ids() const;  // per pixel, top row first
-  std::uint32_t patch_at(int x, int y) const;     // pixel from the top left; kNoPatch where none
+  std::uint32_t patch_at(int x, int y) const;  // pixel from the top left; kNoPatch where none
   // Copies the last draw into the bound window's framebuffer at (x, y) (bottom left), size w × h.
   void blit(int x, int y, int width, int height) const;
 

@@ -9,7 +9,7 @@
 #include "common/colour.h"
 #include "common/error.h"
 #include "common/json_reader.h"
-#include "viewer/screenshot.h"
+#include "viewer/screenshot_request.h"
 
 namespace ca {
 
@@ -19,7 +19,8 @@ std::vector<std::string> split_script_line(const std::string& line, const FileLo
   while (i < line.size()) {
     if (std::isspace(static_cast<unsigned char>(line[i]))) {
       ++i;
-    } else if (line[i] == '#' && (i + 1 == line.size() || !std::isxdigit(static_cast<unsigned char>(line[i + 1])))) {
+    } else if (line[i] == '#' &&
+               (i + 1 == line.size() || !std::isxdigit(static_cast<unsigned char>(line[i + 1])))) {
       break;  // a comment; "#ff8800" is a colour
     } else if (line[i] == '"') {
       const std::size_t end = line.find('"', i + 1);
@@ -36,7 +37,8 @@ std::vector<std::string> split_script_line(const std::string& line, const FileLo
   return words;
 }
 
-ScriptRunner::ScriptRunner(const std::string& path, ViewerSession& session, ScriptHost& host, std::ostream& out)
+ScriptRunner::ScriptRunner(const std::string& path, ViewerSession& session, ScriptHost& host,
+                           std::ostream& out)
     : path_(path), session_(session), host_(host), out_(out) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the script");
@@ -62,12 +64,14 @@ double number(const std::string& text, const FileLoc& loc, const std::string& wh
   throw InputError(loc, what + ": \"" + text + "\" is not a number");
 }
 
-std::vector<double> numbers(const std::string& text, std::size_t count, const FileLoc& loc, const std::string& what) {
+std::vector<double> numbers(const std::string& text, std::size_t count, const FileLoc& loc,
+                            const std::string& what) {
   std::vector<double> v;
   std::stringstream parts(text);
   for (std::string part; std::getline(parts, part, ',');) v.push_back(number(part, loc, what));
   if (v.size() != count)
-    throw InputError(loc, what + ": expected " + std::to_string(count) + " comma-separated numbers, got \"" + text + "\"");
+    throw InputError(loc, what + ": expected " + std::to_string(count) +
+                              " comma-separated numbers, got \"" + text + "\"");
   return v;
 }
 
@@ -105,7 +109,8 @@ const Usage kCommands[] = {
     {"site", 1, 1, "LAT,LON,TZ"},
     {"diffuse", 1, 1, "LX"},
     {"sun-illuminance", 1, 1, "LX | auto"},
-    {"view", 1, 1, "perspective|elevation-north|elevation-east|elevation-south|elevation-west|plan"},
+    {"view", 1, 1,
+     "perspective|elevation-north|elevation-east|elevation-south|elevation-west|plan"},
     {"unfold", 0, 1, "[ROOM NUMBER]"},
     {"rooms", 0, 0, ""},
     {"camera", 2, 2, "EYE_X,Y,Z TARGET_X,Y,Z"},
@@ -117,6 +122,7 @@ const Usage kCommands[] = {
     {"viewpoint-save", 1, 1, "NAME"},
     {"viewpoint", 1, 1, "NAME"},
     {"exposure", 1, 1, "EV | auto | p95"},
+    {"display", 1, 1, "perceived|photographic"},
     {"false-colour", 1, 1, "colour|luminance|illuminance"},
     {"shading", 1, 1, "smooth|flat"},
     {"select", 2, 2, "X Y (pixel)"},
@@ -131,7 +137,8 @@ const Usage kCommands[] = {
     {"size", 1, 1, "WxH"},
     {"screenshot", 1, 1, "PATH.png"},
     {"window-screenshot", 1, 1, "PATH.png"},
-    {"projector", 2, 8, "CALIBRATION.json OUT.png [mask=PNG] [preview=PNG] [surface=JSON|PNG] [ambient=LX] [scale=S]"},
+    {"projector", 2, 8,
+     "CALIBRATION.json OUT.png [mask=PNG] [preview=PNG] [surface=JSON|PNG] [ambient=LX] [scale=S]"},
     {"colour-card", 1, 5, "CARD.pdf [CARD.png] [room=N] [landscape] [icc=PROFILE]"},
     {"wait-loaded", 0, 0, ""},
     {"print", 0, 100, "TEXT"},
@@ -145,7 +152,8 @@ std::string command_list() {
 }
 
 // "key=value" options after the positional arguments.
-std::map<std::string, std::string> options(const std::vector<std::string>& w, std::size_t first, const FileLoc& loc,
+std::map<std::string, std::string> options(const std::vector<std::string>& w, std::size_t first,
+                                           const FileLoc& loc,
                                            std::initializer_list<std::string_view> known) {
   std::map<std::string, std::string> out;
   for (std::size_t i = first; i < w.size(); ++i) {
@@ -174,16 +182,19 @@ void ScriptRunner::run_projector(const std::vector<std::string>& w, const FileLo
   ProjectorSettings settings;
   settings.shading = session_.view().render.shading;
   settings.exposure = session_.view().render.exposure;
+  settings.display = session_.view().render.display;
   if (o.count("ambient")) settings.ambient_lx = number(o.at("ambient"), loc, "ambient");
-  if (o.count("scale") && o.at("scale") != "fit") settings.scale = number(o.at("scale"), loc, "scale");
-  const ProjectorFrame f = session_.projector_frame(w[1], o.count("surface") ? o.at("surface") : "", settings);
+  if (o.count("scale") && o.at("scale") != "fit")
+    settings.scale = number(o.at("scale"), loc, "scale");
+  const ProjectorFrame f =
+      session_.projector_frame(w[1], o.count("surface") ? o.at("surface") : "", settings);
   write_png(f.input, w[2]);
   if (o.count("mask")) write_png(f.mask, o.at("mask"));
   if (o.count("preview")) write_png(f.preview, o.at("preview"));
   const double n = std::max<double>(1, double(f.surface_pixels));
-  out_ << "projector " << w[2] << " (" << f.input.width << "x" << f.input.height << "): scale " << format_number(f.scale, 4)
-       << ", " << format_number(100 * double(f.too_bright) / n, 3) << "% too bright, "
-       << format_number(100 * double(f.too_dark) / n, 3) << "% too dark\n";
+  out_ << "projector " << w[2] << " (" << f.input.width << "x" << f.input.height << "): scale "
+       << format_number(f.scale, 4) << ", " << format_number(100 * double(f.too_bright) / n, 3)
+       << "% too bright, " << format_number(100 * double(f.too_dark) / n, 3) << "% too dark\n";
 }
 
 void ScriptRunner::run_colour_card(const std::vector<std::string>& w, const FileLoc& loc) {
@@ -197,7 +208,8 @@ void ScriptRunner::run_colour_card(const std::vector<std::string>& w, const File
   std::optional<std::size_t> room;
   if (o.count("room")) {
     const double r = number(o.at("room"), loc, "room");
-    if (r < 1 || r != std::floor(r)) throw InputError(loc, "colour-card: rooms are numbered from 1");
+    if (r < 1 || r != std::floor(r))
+      throw InputError(loc, "colour-card: rooms are numbered from 1");
     room = static_cast<std::size_t>(r) - 1;
   }
   CardOutputOptions card;
@@ -220,11 +232,14 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
   if (!usage) {
     std::vector<std::string> names;
     for (const Usage& u : kCommands) names.push_back(u.name);
-    throw InputError(loc, "unknown command " + quote(cmd) + did_you_mean(cmd, names) + "; commands: " + command_list());
+    throw InputError(loc, "unknown command " + quote(cmd) + did_you_mean(cmd, names) +
+                              "; commands: " + command_list());
   }
   const std::size_t args = w.size() - 1;
   if (args < usage->min_args || args > usage->max_args)
-    throw InputError(loc, cmd + ": expected " + (usage->arguments[0] ? std::string(usage->arguments) : "no arguments"));
+    throw InputError(loc,
+                     cmd + ": expected " +
+                         (usage->arguments[0] ? std::string(usage->arguments) : "no arguments"));
 
   ViewerSession& s = session_;
   const Model& t = s.tables();
@@ -241,7 +256,8 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
     } else if (cmd == "lrv") {
       const std::uint32_t m = material(w[1]);
       const Rgb rho = with_lrv(s.design().materials.reflectance[m], number(w[2], loc, "lrv"));
-      if (!in_unit_cube(rho)) throw InputError(loc, "lrv: this hue cannot reach LRV " + w[2] + " as a reflectance");
+      if (!in_unit_cube(rho))
+        throw InputError(loc, "lrv: this hue cannot reach LRV " + w[2] + " as a reflectance");
       s.set_reflectance(m, clamp_unit(rho));
     } else if (cmd == "transmittance") {
       s.set_transmittance(material(w[1]), number(w[2], loc, cmd));
@@ -251,7 +267,8 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
       s.set_ground_reflectance(number(w[1], loc, cmd));
     } else if (cmd == "sky") {
       const double type = number(w[1], loc, cmd);
-      if (type != std::floor(type) || type < 1 || type > 15) throw InputError(loc, "sky: a CIE sky type is 1..15");
+      if (type != std::floor(type) || type < 1 || type > 15)
+        throw InputError(loc, "sky: a CIE sky type is 1..15");
       light.sky_type = static_cast<int>(type);
       s.set_light(light);
     } else if (cmd == "sun") {
@@ -282,18 +299,22 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
       light.diffuse_lx = number(w[1], loc, cmd);
       s.set_light(light);
     } else if (cmd == "sun-illuminance") {
-      if (w[1] == "auto") light.sun_normal_lx.reset();
-      else light.sun_normal_lx = number(w[1], loc, cmd);
+      if (w[1] == "auto")
+        light.sun_normal_lx.reset();
+      else
+        light.sun_normal_lx = number(w[1], loc, cmd);
       s.set_light(light);
     } else if (cmd == "view") {
       s.set_view(parse_view_kind(w[1]));
     } else if (cmd == "unfold") {
       const double room = args ? number(w[1], loc, cmd) : 1;
-      if (room < 1 || room != std::floor(room)) throw InputError(loc, "unfold: rooms are numbered from 1");
+      if (room < 1 || room != std::floor(room))
+        throw InputError(loc, "unfold: rooms are numbered from 1");
       s.set_unfolded(static_cast<std::size_t>(room) - 1);
       out_ << "unfold: " << s.rooms()[s.view().room].name << "\n";
     } else if (cmd == "rooms") {
-      for (const Room& r : s.rooms()) out_ << r.name << ": " << r.patches.size() << " patches, height " << r.height << " m\n";
+      for (const Room& r : s.rooms())
+        out_ << r.name << ": " << r.patches.size() << " patches, height " << r.height << " m\n";
     } else if (cmd == "camera") {
       s.set_view(ViewKind::Perspective);
       s.view().camera.eye = point(w[1], loc, "camera eye");
@@ -316,6 +337,8 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
       s.go_to_viewpoint(w[1]);
     } else if (cmd == "exposure") {
       s.view().render.exposure = ExposureSetting::parse(w[1]);
+    } else if (cmd == "display") {
+      s.view().render.display = parse_display_mode(w[1]);
     } else if (cmd == "false-colour") {
       s.view().render.quantity = parse_display_quantity(w[1]);
     } else if (cmd == "shading") {
@@ -326,8 +349,8 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
       image_size(&width, &height);
       const double x = number(w[1], loc, cmd), y = number(w[2], loc, cmd);
       if (x < 0 || y < 0 || x >= width || y >= height)
-        throw InputError(loc, cmd + ": pixel " + w[1] + "," + w[2] + " lies outside the " + std::to_string(width) + "x" +
-                                  std::to_string(height) + " view");
+        throw InputError(loc, cmd + ": pixel " + w[1] + "," + w[2] + " lies outside the " +
+                                  std::to_string(width) + "x" + std::to_string(height) + " view");
       s.draw(width, height);
       const Readout r = s.pick(static_cast<int>(x), static_cast<int>(y));
       out_ << cmd << " " << w[1] << " " << w[2] << ": ";
@@ -335,15 +358,18 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
         out_ << "nothing\n";
       } else {
         out_ << "patch " << r.patch << " material " << t.materials[r.material].name << " luminance "
-             << format_number(r.luminance_cdm2, 4) << " cd/m2 illuminance " << format_number(r.illuminance_lx, 4)
-             << " lx radiosity " << format_number(r.radiosity.r, 6) << "," << format_number(r.radiosity.g, 6) << ","
+             << format_number(r.luminance_cdm2, 4) << " cd/m2 illuminance "
+             << format_number(r.illuminance_lx, 4) << " lx radiosity "
+             << format_number(r.radiosity.r, 6) << "," << format_number(r.radiosity.g, 6) << ","
              << format_number(r.radiosity.b, 6) << " lm/m2\n";
         if (cmd == "select") s.selected = r.material;
       }
     } else if (cmd == "select-material") {
       s.selected = material(w[1]);
     } else if (cmd == "colour") {
-      if (!s.selected) throw InputError(loc, "colour: no material is selected (select X Y or select-material NAME)");
+      if (!s.selected)
+        throw InputError(loc,
+                         "colour: no material is selected (select X Y or select-material NAME)");
       s.set_reflectance(*s.selected, colour(w[1], loc));
     } else if (cmd == "undo") {
       if (!s.undo()) out_ << "undo: nothing to undo\n";

@@ -14,8 +14,8 @@ namespace ca {
 namespace {
 
 bool same_materials(const MaterialState& a, const MaterialState& b) {
-  return a.reflectance == b.reflectance && a.transmittance == b.transmittance && a.emitter_scale == b.emitter_scale &&
-         a.ground_reflectance == b.ground_reflectance;
+  return a.reflectance == b.reflectance && a.transmittance == b.transmittance &&
+         a.emitter_scale == b.emitter_scale && a.ground_reflectance == b.ground_reflectance;
 }
 
 // The light state depends on the ground's reflectance too (the ground's light is a light).
@@ -55,7 +55,8 @@ struct ViewerSession::Side {
   std::optional<DesignState> evaluated;
   bool complete = false;  // evaluated with every row in
 
-  Side(const Model& tables, GpuModel* gpu_model, const Model* cpu_model, const EvaluationOptions& options) {
+  Side(const Model& tables, GpuModel* gpu_model, const Model* cpu_model,
+       const EvaluationOptions& options) {
     if (cpu_model) {
       cpu = std::make_unique<CpuDisplay>(*cpu_model);
       cpu->set_options(options);
@@ -79,12 +80,16 @@ ViewerSession::ViewerSession(const std::string& file, const EvalRequest& initial
   design_.materials = initial.material_state(t);
   design_.light = initial.light_choice(t);
   design_.light.daylight();  // validates now rather than at the first draw
-  const bool cpu = evaluator == EvaluatorChoice::Cpu || (evaluator == EvaluatorChoice::Auto && software_renderer());
+  const bool cpu = evaluator == EvaluatorChoice::Cpu ||
+                   (evaluator == EvaluatorChoice::Auto && software_renderer());
   if (cpu) {
     cpu_model_ = std::make_unique<Model>(read_model(file));
     if (log_)
       *log_ << "ca-view: evaluating on the CPU"
-            << (evaluator == EvaluatorChoice::Auto ? " (software OpenGL; --evaluator gpu for the shaders)" : "") << "\n";
+            << (evaluator == EvaluatorChoice::Auto
+                    ? " (software OpenGL; --evaluator gpu for the shaders)"
+                    : "")
+            << "\n";
   } else {
     gpu_model_ = std::make_unique<GpuModel>(*file_);
   }
@@ -110,7 +115,8 @@ void ViewerSession::stream_all() {
   int last = -1;
   while (stream_step()) {
     const int percent = static_cast<int>(100 * stream_fraction());
-    if (log_ && percent / 25 != last / 25) *log_ << "ca-view: streaming " << stage_ << " " << percent << "%\n";
+    if (log_ && percent / 25 != last / 25)
+      *log_ << "ca-view: streaming " << stage_ << " " << percent << "%\n";
     last = percent;
   }
 }
@@ -144,9 +150,11 @@ void ViewerSession::apply(const DesignState& next, bool merge) { change(next, me
 void ViewerSession::set_reflectance(std::uint32_t material, const Rgb& linear, bool merge) {
   CA_CHECK(material < tables().materials.size());
   const ModelMaterial& m = tables().materials[material];
-  if (m.kind == MaterialKind::Glazing) throw InputError(quote(m.name) + " is a glazing: set its transmittance");
+  if (m.kind == MaterialKind::Glazing)
+    throw InputError(quote(m.name) + " is a glazing: set its transmittance");
   for (int c = 0; c < 3; ++c)
-    if (!(linear[c] >= 0 && linear[c] <= 1)) throw InputError(quote(m.name) + ": a reflectance must lie in [0, 1]");
+    if (!(linear[c] >= 0 && linear[c] <= 1))
+      throw InputError(quote(m.name) + ": a reflectance must lie in [0, 1]");
   DesignState next = design_;
   next.materials.reflectance[material] = linear;
   change(std::move(next), merge);
@@ -166,7 +174,8 @@ void ViewerSession::set_emitter_scale(std::uint32_t material, double scale, bool
   CA_CHECK(material < tables().materials.size());
   const ModelMaterial& m = tables().materials[material];
   if (m.kind != MaterialKind::Emitter) throw InputError(quote(m.name) + " is not an emitter");
-  if (!(scale >= 0) || !std::isfinite(scale)) throw InputError(quote(m.name) + ": the dimming scale must be ≥ 0");
+  if (!(scale >= 0) || !std::isfinite(scale))
+    throw InputError(quote(m.name) + ": the dimming scale must be ≥ 0");
   DesignState next = design_;
   next.materials.emitter_scale[material] = scale;
   change(std::move(next), merge);
@@ -205,7 +214,9 @@ bool ViewerSession::redo() {
   return true;
 }
 
-void ViewerSession::save_variant(const std::string& path) const { ca::save_variant(path, tables(), design_); }
+void ViewerSession::save_variant(const std::string& path) const {
+  ca::save_variant(path, tables(), design_);
+}
 
 void ViewerSession::load_variant(const std::string& path) {
   DesignState next = ca::load_variant(path, tables());
@@ -221,7 +232,8 @@ void ViewerSession::compare_with(const std::string& path) {
   }
   DesignState other = ca::load_variant(path, tables());
   if (other.name.empty()) other.name = std::filesystem::path(path).stem().string();
-  if (!compare_) compare_ = std::make_unique<Side>(tables(), gpu_model_.get(), cpu_model_.get(), options_);
+  if (!compare_)
+    compare_ = std::make_unique<Side>(tables(), gpu_model_.get(), cpu_model_.get(), options_);
   comparison_ = std::move(other);
 }
 
@@ -234,10 +246,13 @@ bool ViewerSession::evaluate(Side& side, const DesignState& state) {
   const bool materials = fresh || !same_materials(side.evaluated->materials, state.materials);
   if (!light && !materials) return false;
   if (side.cpu) {
-    side.cpu->update(state.materials, make_light_state(tables(), *dome_, state.light.daylight(), state.materials));
+    side.cpu->update(state.materials,
+                     make_light_state(tables(), *dome_, state.light.daylight(), state.materials));
   } else {
     if (materials) side.gpu->set_materials(state.materials);
-    if (light) side.gpu->set_light(make_light_state(tables(), *dome_, state.light.daylight(), state.materials));
+    if (light)
+      side.gpu->set_light(
+          make_light_state(tables(), *dome_, state.light.daylight(), state.materials));
     side.gpu->update();
   }
   side.evaluated = state;
@@ -250,7 +265,9 @@ void ViewerSession::update() {
   const auto t0 = std::chrono::steady_clock::now();
   bool any = evaluate(*main_, design_);
   if (comparison_) any = evaluate(*compare_, *comparison_) || any;
-  if (any) last_update_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (any)
+    last_update_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
 // ---- The view ----
@@ -397,7 +414,8 @@ Image ViewerSession::image() const {
   both.height = left.height;
   both.rgba.resize(4 * std::size_t(both.width) * both.height);
   for (int y = 0; y < both.height; ++y) {
-    std::copy_n(&left.rgba[4 * std::size_t(y) * left.width], 4 * left.width, &both.rgba[4 * std::size_t(y) * both.width]);
+    std::copy_n(&left.rgba[4 * std::size_t(y) * left.width], 4 * left.width,
+                &both.rgba[4 * std::size_t(y) * both.width]);
     std::copy_n(&right.rgba[4 * std::size_t(y) * right.width], 4 * right.width,
                 &both.rgba[4 * (std::size_t(y) * both.width + left.width)]);
   }
@@ -430,8 +448,9 @@ Evaluation ViewerSession::evaluation() {
   return main_->cpu ? main_->cpu->evaluation() : main_->gpu->read_back();
 }
 
-CardOutput ViewerSession::colour_card(const std::string& pdf, const std::string& png, std::optional<std::size_t> room,
-                                      int width, int height, const CardOutputOptions& options) {
+CardOutput ViewerSession::colour_card(const std::string& pdf, const std::string& png,
+                                      std::optional<std::size_t> room, int width, int height,
+                                      const CardOutputOptions& options) {
   std::vector<PatchId> patches;
   if (room) {
     const std::vector<Room>& found = rooms();
@@ -442,21 +461,24 @@ CardOutput ViewerSession::colour_card(const std::string& pdf, const std::string&
   }
   draw(width, height);
   const Image view = image();
-  ColourCardData data = make_colour_card_data(tables(), design_.materials, evaluation(), room ? &patches : nullptr,
-                                              design_.light.daylight(), info_.ev);
+  ColourCardData data =
+      make_colour_card_data(tables(), design_.materials, evaluation(), room ? &patches : nullptr,
+                            design_.light.daylight(), info_.display);
   if (room) data.room = rooms()[*room].name;
   return write_colour_card(data, &view, pdf, png, options);
 }
 
-ProjectorFrame ViewerSession::projector_frame(const std::string& calibration, const std::string& surface,
+ProjectorFrame ViewerSession::projector_frame(const std::string& calibration,
+                                              const std::string& surface,
                                               const ProjectorSettings& settings) {
   if (!projector_view_ || projector_calibration_ != calibration) {
     main_->renderer->set_layout(nullptr);  // the projector lights the real geometry
-    projector_view_ = std::make_unique<ProjectorView>(tables(), load_projector_calibration(calibration), *main_->renderer);
+    projector_view_ = std::make_unique<ProjectorView>(
+        tables(), load_projector_calibration(calibration), *main_->renderer);
     projector_calibration_ = calibration;
   }
-  const SurfaceReflectance real =
-      SurfaceReflectance::load(surface, tables(), projector_view_->width(), projector_view_->height());
+  const SurfaceReflectance real = SurfaceReflectance::load(
+      surface, tables(), projector_view_->width(), projector_view_->height());
   return compensate_projector(*projector_view_, evaluation(), real, settings);
 }
 

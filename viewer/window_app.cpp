@@ -35,12 +35,14 @@ struct PaletteColour {
   const char* hex;
 };
 const PaletteColour kPalette[] = {
-    {"chalk white", "#f2efe6"}, {"warm white", "#ede3cf"}, {"linen", "#e3d8c2"},   {"pale grey", "#cfcfca"},
-    {"stone", "#b9b1a0"},       {"taupe", "#9a8c7a"},      {"graphite", "#4a4b4d"}, {"black", "#1e1e1e"},
-    {"ochre", "#c9922e"},       {"saffron", "#e3a92b"},    {"orange", "#e8762d"},   {"terracotta", "#b85a3c"},
-    {"brick", "#8e3b2e"},       {"rose", "#d9a3a0"},       {"plum", "#6e4a5e"},     {"sage", "#a3b09a"},
-    {"olive", "#6f7345"},       {"forest", "#3d5a45"},     {"teal", "#3a7a78"},     {"sky blue", "#9fbfd6"},
-    {"cobalt", "#2f5c9a"},      {"navy", "#253650"},       {"sand", "#d8c39a"},     {"oak", "#b08a5a"},
+    {"chalk white", "#f2efe6"}, {"warm white", "#ede3cf"}, {"linen", "#e3d8c2"},
+    {"pale grey", "#cfcfca"},   {"stone", "#b9b1a0"},      {"taupe", "#9a8c7a"},
+    {"graphite", "#4a4b4d"},    {"black", "#1e1e1e"},      {"ochre", "#c9922e"},
+    {"saffron", "#e3a92b"},     {"orange", "#e8762d"},     {"terracotta", "#b85a3c"},
+    {"brick", "#8e3b2e"},       {"rose", "#d9a3a0"},       {"plum", "#6e4a5e"},
+    {"sage", "#a3b09a"},        {"olive", "#6f7345"},      {"forest", "#3d5a45"},
+    {"teal", "#3a7a78"},        {"sky blue", "#9fbfd6"},   {"cobalt", "#2f5c9a"},
+    {"navy", "#253650"},        {"sand", "#d8c39a"},       {"oak", "#b08a5a"},
 };
 
 std::string format(const char* fmt, auto... values) {
@@ -51,7 +53,8 @@ std::string format(const char* fmt, auto... values) {
 
 struct GlfwLibrary {
   GlfwLibrary() {
-    glfwSetErrorCallback([](int code, const char* text) { last_error = format("GLFW error %d: %s", code, text); });
+    glfwSetErrorCallback(
+        [](int code, const char* text) { last_error = format("GLFW error %d: %s", code, text); });
     if (!glfwInit()) throw gl::GlError("cannot start GLFW (no display?): " + last_error);
   }
   ~GlfwLibrary() { glfwTerminate(); }
@@ -72,7 +75,8 @@ struct Window {
   Window(int width, int height, const char* title, bool debug) {
     request_gl45_core(debug);
     handle = glfwCreateWindow(width, height, title, nullptr, nullptr);
-    if (!handle) throw gl::GlError("cannot open an OpenGL 4.5 core window: " + GlfwLibrary::last_error);
+    if (!handle)
+      throw gl::GlError("cannot open an OpenGL 4.5 core window: " + GlfwLibrary::last_error);
     glfwMakeContextCurrent(handle);
     glfwSwapInterval(1);
   }
@@ -85,8 +89,10 @@ struct ImGuiRuntime {
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
     ImGui::StyleColorsDark();
-    if (!ImGui_ImplGlfw_InitForOpenGL(window, true)) throw gl::GlError("ImGui: the GLFW backend failed to start");
-    if (!ImGui_ImplOpenGL3_Init("#version 450")) throw gl::GlError("ImGui: the OpenGL 3 backend failed to start");
+    if (!ImGui_ImplGlfw_InitForOpenGL(window, true))
+      throw gl::GlError("ImGui: the GLFW backend failed to start");
+    if (!ImGui_ImplOpenGL3_Init("#version 450"))
+      throw gl::GlError("ImGui: the OpenGL 3 backend failed to start");
   }
   ~ImGuiRuntime() {
     ImGui_ImplOpenGL3_Shutdown();
@@ -106,7 +112,8 @@ void write_window_png(int width, int height, const std::string& path) {
   CA_GL(glReadBuffer(GL_BACK));
   CA_GL(glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rows.data()));
   const std::size_t stride = 4 * std::size_t(width);
-  for (int y = 0; y < height; ++y) std::copy_n(rows.data() + (height - 1 - y) * stride, stride, image.rgba.data() + y * stride);
+  for (int y = 0; y < height; ++y)
+    std::copy_n(rows.data() + (height - 1 - y) * stride, stride, image.rgba.data() + y * stride);
   write_png(image, path);
 }
 
@@ -118,16 +125,16 @@ class ProjectorWindow {
     int count = 0;
     GLFWmonitor** monitors = glfwGetMonitors(&count);
     if (monitor_index < 0 || monitor_index >= count)
-      throw InputError("--projector-monitor: no monitor " + std::to_string(monitor_index) + " (this display has " +
-                       std::to_string(count) + ")");
+      throw InputError("--projector-monitor: no monitor " + std::to_string(monitor_index) +
+                       " (this display has " + std::to_string(count) + ")");
     GLFWmonitor* monitor = monitors[monitor_index];
     const GLFWvidmode* mode = glfwGetVideoMode(monitor);
     request_gl45_core(false);
     handle_ = glfwCreateWindow(mode->width, mode->height, "ca-view projector", monitor, share);
     if (!handle_) throw gl::GlError("cannot open the projector window: " + GlfwLibrary::last_error);
     glfwMakeContextCurrent(share_);
-    log << "ca-view: projector output on monitor " << monitor_index << " (" << glfwGetMonitorName(monitor) << ", "
-        << mode->width << "x" << mode->height << ")\n";
+    log << "ca-view: projector output on monitor " << monitor_index << " ("
+        << glfwGetMonitorName(monitor) << ", " << mode->width << "x" << mode->height << ")\n";
   }
   ~ProjectorWindow() {
     if (fbo_) {
@@ -151,9 +158,11 @@ class ProjectorWindow {
     std::vector<std::uint8_t> rows(image.rgba.size());
     const std::size_t stride = 4 * std::size_t(width_);
     for (int y = 0; y < height_; ++y)  // GL's first row is the bottom one
-      std::copy_n(image.rgba.data() + std::size_t(y) * stride, stride, rows.data() + (height_ - 1 - y) * stride);
+      std::copy_n(image.rgba.data() + std::size_t(y) * stride, stride,
+                  rows.data() + (height_ - 1 - y) * stride);
     CA_GL(glPixelStorei(GL_UNPACK_ALIGNMENT, 1));
-    CA_GL(glTextureSubImage2D(texture_->id(), 0, 0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rows.data()));
+    CA_GL(glTextureSubImage2D(texture_->id(), 0, 0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE,
+                              rows.data()));
     CA_GL(glFinish());  // the upload is complete before the other context reads it
     glfwMakeContextCurrent(handle_);
     if (!fbo_) CA_GL(glCreateFramebuffers(1, &fbo_));
@@ -167,7 +176,8 @@ class ProjectorWindow {
     CA_GL(glClearColor(0, 0, 0, 1));
     CA_GL(glClear(GL_COLOR_BUFFER_BIT));
     // The calibration's resolution is the projector's; a monitor of another size is filled.
-    CA_GL(glBlitNamedFramebuffer(fbo_, 0, 0, 0, width_, height_, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_LINEAR));
+    CA_GL(glBlitNamedFramebuffer(fbo_, 0, 0, 0, width_, height_, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
+                                 GL_LINEAR));
     glfwSwapBuffers(handle_);
     glfwMakeContextCurrent(share_);
   }
@@ -184,14 +194,20 @@ class ProjectorWindow {
 class App : public ScriptHost {
  public:
   App(const WindowOptions& options, std::ostream& log)
-      : options_(options), log_(log), window_(options.width, options.height, "ca-view", options.debug), imgui_(window_.handle) {
+      : options_(options),
+        log_(log),
+        window_(options.width, options.height, "ca-view", options.debug),
+        imgui_(window_.handle) {
     if (options.debug) gl::enable_debug_output();
     session_ = std::make_unique<ViewerSession>(options.file, options.eval, &log, options.evaluator);
     glfwSetWindowTitle(window_.handle, ("ca-view — " + options.file).c_str());
-    if (!options.script.empty()) script_ = std::make_unique<ScriptRunner>(options.script, *session_, *this, log);
+    if (!options.script.empty())
+      script_ = std::make_unique<ScriptRunner>(options.script, *session_, *this, log);
     if (!options.projector_calibration.empty()) {
-      if (options.projector_monitor < 0) throw InputError("--projector in the window needs --projector-monitor N");
-      projector_ = std::make_unique<ProjectorWindow>(window_.handle, options.projector_monitor, log);
+      if (options.projector_monitor < 0)
+        throw InputError("--projector in the window needs --projector-monitor N");
+      projector_ =
+          std::make_unique<ProjectorWindow>(window_.handle, options.projector_monitor, log);
     }
   }
 
@@ -270,11 +286,12 @@ class App : public ScriptHost {
 
   // The projector follows every edit once the file is in.
   void update_projector() {
-    if (!projector_ || !session_->loaded() || projected_version_ == session_->design_version()) return;
+    if (!projector_ || !session_->loaded() || projected_version_ == session_->design_version())
+      return;
     ProjectorSettings settings = options_.projector_settings;
     settings.shading = session_->view().render.shading;
-    const ProjectorFrame frame =
-        session_->projector_frame(options_.projector_calibration, options_.projector_surface, settings);
+    const ProjectorFrame frame = session_->projector_frame(options_.projector_calibration,
+                                                           options_.projector_surface, settings);
     projector_->show(frame.input);
     projected_version_ = session_->design_version();
     const double n = std::max<double>(1, double(frame.surface_pixels));
@@ -297,15 +314,19 @@ class App : public ScriptHost {
       if (ImGui::IsMouseDragging(ImGuiMouseButton_Left, 2) && free_camera) {
         const ImVec2 d = io.MouseDelta;
         drag_distance_ += std::abs(d.x) + std::abs(d.y);
-        if (v.mode == CameraMode::Orbit) session_->orbit(-0.3 * d.x, 0.3 * d.y);
-        else session_->look(-0.2 * d.x, -0.2 * d.y);
+        if (v.mode == CameraMode::Orbit)
+          session_->orbit(-0.3 * d.x, 0.3 * d.y);
+        else
+          session_->look(-0.2 * d.x, -0.2 * d.y);
       }
       if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && drag_distance_ < 3 && hover_ &&
           hover_->patch != RenderInfo::kNoPatch)
         session_->selected = hover_->material;
       if (io.MouseWheel != 0 && free_camera) {
-        if (v.mode == CameraMode::Orbit) session_->dolly(std::pow(0.9, io.MouseWheel));
-        else session_->walk(0.3 * io.MouseWheel, 0, 0);
+        if (v.mode == CameraMode::Orbit)
+          session_->dolly(std::pow(0.9, io.MouseWheel));
+        else
+          session_->walk(0.3 * io.MouseWheel, 0, 0);
       }
     }
     if (!io.WantCaptureKeyboard) {
@@ -320,7 +341,8 @@ class App : public ScriptHost {
       const bool f_down = glfwGetKey(window_.handle, GLFW_KEY_F) == GLFW_PRESS;
       if (f_down && !f_was_down_) session_->frame_all();
       f_was_down_ = f_down;
-      if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Z)) io.KeyShift ? session_->redo() : session_->undo();
+      if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Z))
+        io.KeyShift ? session_->redo() : session_->undo();
       if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Y)) session_->redo();
     }
   }
@@ -345,10 +367,22 @@ class App : public ScriptHost {
     readout();
     if (!message_.empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", message_.c_str());
     if (ImGui::BeginTabBar("tabs")) {
-      if (ImGui::BeginTabItem("Materials")) { materials_tab(); ImGui::EndTabItem(); }
-      if (ImGui::BeginTabItem("Daylight")) { daylight_tab(); ImGui::EndTabItem(); }
-      if (ImGui::BeginTabItem("View")) { view_tab(); ImGui::EndTabItem(); }
-      if (ImGui::BeginTabItem("Variants")) { variants_tab(); ImGui::EndTabItem(); }
+      if (ImGui::BeginTabItem("Materials")) {
+        materials_tab();
+        ImGui::EndTabItem();
+      }
+      if (ImGui::BeginTabItem("Daylight")) {
+        daylight_tab();
+        ImGui::EndTabItem();
+      }
+      if (ImGui::BeginTabItem("View")) {
+        view_tab();
+        ImGui::EndTabItem();
+      }
+      if (ImGui::BeginTabItem("Variants")) {
+        variants_tab();
+        ImGui::EndTabItem();
+      }
       ImGui::EndTabBar();
     }
     ImGui::End();
@@ -356,7 +390,8 @@ class App : public ScriptHost {
 
   void readout() {
     if (hover_ && hover_->patch != RenderInfo::kNoPatch)
-      ImGui::Text("%s: %.1f cd/m², %.0f lx", session_->tables().materials[hover_->material].name.c_str(),
+      ImGui::Text("%s: %.1f cd/m², %.0f lx",
+                  session_->tables().materials[hover_->material].name.c_str(),
                   hover_->luminance_cdm2, hover_->illuminance_lx);
     else
       ImGui::TextDisabled("(point at a surface)");
@@ -371,9 +406,13 @@ class App : public ScriptHost {
     ImGui::BeginChild("list", ImVec2(0, 180), true);
     for (std::uint32_t m = 0; m < t.materials.size(); ++m) {
       const ModelMaterial& mat = t.materials[m];
-      const Rgb shown = mat.kind == MaterialKind::Glazing ? Rgb(d.materials.transmittance[m], d.materials.transmittance[m], d.materials.transmittance[m]) : d.materials.reflectance[m];
+      const Rgb shown = mat.kind == MaterialKind::Glazing
+                            ? Rgb(d.materials.transmittance[m], d.materials.transmittance[m],
+                                  d.materials.transmittance[m])
+                            : d.materials.reflectance[m];
       const Rgb e = srgb_encode(clamp_unit(shown));
-      ImGui::ColorButton(("##swatch" + mat.name).c_str(), ImVec4(float(e.r), float(e.g), float(e.b), 1),
+      ImGui::ColorButton(("##swatch" + mat.name).c_str(),
+                         ImVec4(float(e.r), float(e.g), float(e.b), 1),
                          ImGuiColorEditFlags_NoTooltip, ImVec2(14, 14));
       ImGui::SameLine();
       if (ImGui::Selectable(mat.name.c_str(), session_->selected == m)) session_->selected = m;
@@ -386,28 +425,35 @@ class App : public ScriptHost {
     const std::uint32_t m = *session_->selected;
     const ModelMaterial& mat = t.materials[m];
     ImGui::Text("%s (%s, %.1f m²)", mat.name.c_str(),
-                mat.kind == MaterialKind::Glazing ? "glazing" : mat.kind == MaterialKind::Emitter ? "emitter" : "diffuse",
+                mat.kind == MaterialKind::Glazing   ? "glazing"
+                : mat.kind == MaterialKind::Emitter ? "emitter"
+                                                    : "diffuse",
                 mat.area_m2);
     if (mat.kind == MaterialKind::Glazing) {
       float tau = static_cast<float>(d.materials.transmittance[m]);
       ImGui::BeginDisabled(mat.transmittance_variable < 0);
-      if (ImGui::SliderFloat("transmittance", &tau, 0, 1, "%.3f")) session_->set_transmittance(m, tau, continuing());
+      if (ImGui::SliderFloat("transmittance", &tau, 0, 1, "%.3f"))
+        session_->set_transmittance(m, tau, continuing());
       ImGui::EndDisabled();
       if (mat.transmittance_variable < 0) ImGui::TextDisabled("fixed in the precompute");
       return;
     }
     if (mat.kind == MaterialKind::Emitter) {
       float scale = static_cast<float>(d.materials.emitter_scale[m]);
-      if (ImGui::SliderFloat("dimming", &scale, 0, 2, "%.2f")) session_->set_emitter_scale(m, scale, continuing());
+      if (ImGui::SliderFloat("dimming", &scale, 0, 2, "%.2f"))
+        session_->set_emitter_scale(m, scale, continuing());
     }
     ImGui::BeginDisabled(mat.reflectance_variable < 0);
     const Rgb rho = d.materials.reflectance[m];
     const Rgb enc = srgb_encode(rho);
     float srgb[3] = {float(enc.r), float(enc.g), float(enc.b)};
-    if (ImGui::ColorPicker3("sRGB", srgb, ImGuiColorEditFlags_PickerHueWheel | ImGuiColorEditFlags_NoSidePreview))
-      session_->set_reflectance(m, clamp_unit(srgb_decode(Rgb(srgb[0], srgb[1], srgb[2]))), continuing());
+    if (ImGui::ColorPicker3("sRGB", srgb,
+                            ImGuiColorEditFlags_PickerHueWheel | ImGuiColorEditFlags_NoSidePreview))
+      session_->set_reflectance(m, clamp_unit(srgb_decode(Rgb(srgb[0], srgb[1], srgb[2]))),
+                                continuing());
     std::string hex = format_hex_colour(rho);
-    if (ImGui::InputText("hex", &hex, ImGuiInputTextFlags_EnterReturnsTrue)) session_->set_reflectance(m, parse_hex_colour(hex));
+    if (ImGui::InputText("hex", &hex, ImGuiInputTextFlags_EnterReturnsTrue))
+      session_->set_reflectance(m, parse_hex_colour(hex));
     const Lab lab = linear_to_lab(rho);
     float lab_f[3] = {float(lab.l), float(lab.a), float(lab.b)};
     if (ImGui::InputFloat3("CIELab", lab_f, "%.1f", ImGuiInputTextFlags_EnterReturnsTrue)) {
@@ -426,11 +472,13 @@ class App : public ScriptHost {
       const Rgb c = parse_hex_colour(p.hex);
       const Rgb e = srgb_encode(c);
       if (k++ % 8) ImGui::SameLine();
-      if (ImGui::ColorButton(p.name, ImVec4(float(e.r), float(e.g), float(e.b), 1), 0, ImVec2(32, 22)))
+      if (ImGui::ColorButton(p.name, ImVec4(float(e.r), float(e.g), float(e.b), 1), 0,
+                             ImVec2(32, 22)))
         session_->set_reflectance(m, c);
     }
     ImGui::EndDisabled();
-    if (mat.reflectance_variable < 0) ImGui::TextDisabled("fixed in the precompute (\"editable\": false)");
+    if (mat.reflectance_variable < 0)
+      ImGui::TextDisabled("fixed in the precompute (\"editable\": false)");
   }
 
   void daylight_tab() {
@@ -461,8 +509,10 @@ class App : public ScriptHost {
     l.site.timezone = std::clamp(tz, -12.0, 14.0);
     bool fixed = l.sun_position.has_value();
     if (ImGui::Checkbox("fixed sun position", &fixed)) {
-      if (fixed) l.sun_position = l.sun_altitude_azimuth();
-      else l.sun_position.reset();
+      if (fixed)
+        l.sun_position = l.sun_altitude_azimuth();
+      else
+        l.sun_position.reset();
       changed = true;
     }
     if (l.sun_position) {
@@ -479,7 +529,8 @@ class App : public ScriptHost {
         changed = true;
       }
       float hours = static_cast<float>(l.time.hours());
-      if (ImGui::SliderFloat("time", &hours, 0, 23.99f, format_time_of_day(hours).substr(0, 5).c_str())) {
+      if (ImGui::SliderFloat("time", &hours, 0, 23.99f,
+                             format_time_of_day(hours).substr(0, 5).c_str())) {
         const int minutes = static_cast<int>(std::lround(hours * 60));
         l.time = LocalTime{minutes / 60 % 24, minutes % 60, 0};
         changed = true;
@@ -489,12 +540,15 @@ class App : public ScriptHost {
     sun_path(l);
     edited(ImGui::Checkbox("sun", &l.sun));
     float diffuse = static_cast<float>(l.diffuse_lx);
-    edited(ImGui::SliderFloat("diffuse (lx)", &diffuse, 100, 60000, "%.0f", ImGuiSliderFlags_Logarithmic));
+    edited(ImGui::SliderFloat("diffuse (lx)", &diffuse, 100, 60000, "%.0f",
+                              ImGuiSliderFlags_Logarithmic));
     l.diffuse_lx = diffuse;
     bool auto_sun = !l.sun_normal_lx;
     if (ImGui::Checkbox("sun illuminance from the clear-sky model", &auto_sun)) {
-      if (auto_sun) l.sun_normal_lx.reset();
-      else l.sun_normal_lx = 70000;
+      if (auto_sun)
+        l.sun_normal_lx.reset();
+      else
+        l.sun_normal_lx = 70000;
       changed = true;
     }
     if (l.sun_normal_lx) {
@@ -506,7 +560,8 @@ class App : public ScriptHost {
     const Model& t = session_->tables();
     float ground = static_cast<float>(session_->design().materials.ground_reflectance);
     ImGui::BeginDisabled(!t.ground_editable);
-    if (ImGui::SliderFloat("ground reflectance", &ground, 0, 1, "%.2f")) session_->set_ground_reflectance(ground, continuing());
+    if (ImGui::SliderFloat("ground reflectance", &ground, 0, 1, "%.2f"))
+      session_->set_ground_reflectance(ground, continuing());
     ImGui::EndDisabled();
     for (std::uint32_t m = 0; m < t.materials.size(); ++m)
       if (t.materials[m].kind == MaterialKind::Emitter) {
@@ -522,7 +577,8 @@ class App : public ScriptHost {
     ImDrawList* draw = ImGui::GetWindowDrawList();
     draw->AddRectFilled(at, ImVec2(at.x + size.x, at.y + size.y), IM_COL32(30, 40, 60, 255));
     auto to_screen = [&](double alt, double az) {
-      return ImVec2(at.x + float(az / 360.0) * size.x, at.y + size.y * (1 - float((alt + 10) / 100.0)));
+      return ImVec2(at.x + float(az / 360.0) * size.x,
+                    at.y + size.y * (1 - float((alt + 10) / 100.0)));
     };
     const ImVec2 h0 = to_screen(0, 0), h1 = to_screen(0, 360);
     draw->AddLine(h0, h1, IM_COL32(120, 120, 120, 255));
@@ -534,18 +590,21 @@ class App : public ScriptHost {
       if (q == 96) day.time = LocalTime{23, 59, 59};
       const AltitudeAzimuth aa = day.sun_altitude_azimuth();
       const ImVec2 p = to_screen(std::max(aa.altitude_deg, -10.0), aa.azimuth_deg);
-      if (last && std::abs(p.x - last->x) < size.x / 2) draw->AddLine(*last, p, IM_COL32(240, 200, 80, 255), 1.5f);
+      if (last && std::abs(p.x - last->x) < size.x / 2)
+        draw->AddLine(*last, p, IM_COL32(240, 200, 80, 255), 1.5f);
       last = p;
     }
     const AltitudeAzimuth now = l.sun_altitude_azimuth();
-    draw->AddCircleFilled(to_screen(std::max(now.altitude_deg, -10.0), now.azimuth_deg), 5, IM_COL32(255, 240, 120, 255));
+    draw->AddCircleFilled(to_screen(std::max(now.altitude_deg, -10.0), now.azimuth_deg), 5,
+                          IM_COL32(255, 240, 120, 255));
     ImGui::Dummy(size);
     ImGui::TextDisabled("sun: altitude %.1f°, azimuth %.1f°", now.altitude_deg, now.azimuth_deg);
   }
 
   void view_tab() {
     ViewState& v = session_->view();
-    const char* names[] = {"perspective", "elevation-north", "elevation-east", "elevation-south", "elevation-west", "plan"};
+    const char* names[] = {"perspective",     "elevation-north", "elevation-east",
+                           "elevation-south", "elevation-west",  "plan"};
     for (int k = 0; k < 6; ++k) {
       if (ImGui::RadioButton(names[k], !v.unfolded && static_cast<int>(v.kind) == k))
         session_->set_view(static_cast<ViewKind>(k));
@@ -558,7 +617,8 @@ class App : public ScriptHost {
       const std::string label = v.unfolded ? rooms[v.room].name : "unfolded room...";
       if (ImGui::BeginCombo("unfolded", label.c_str())) {
         for (std::size_t r = 0; r < rooms.size(); ++r)
-          if (ImGui::Selectable(rooms[r].name.c_str(), v.unfolded && v.room == r)) session_->set_unfolded(r);
+          if (ImGui::Selectable(rooms[r].name.c_str(), v.unfolded && v.room == r))
+            session_->set_unfolded(r);
         ImGui::EndCombo();
       }
     }
@@ -570,7 +630,8 @@ class App : public ScriptHost {
     if (ImGui::Button("frame all (F)")) session_->frame_all();
     ImGui::InputText("viewpoint", &viewpoint_name_);
     ImGui::SameLine();
-    if (ImGui::Button("save") && !viewpoint_name_.empty()) session_->save_viewpoint(viewpoint_name_);
+    if (ImGui::Button("save") && !viewpoint_name_.empty())
+      session_->save_viewpoint(viewpoint_name_);
     for (const auto& [name, state] : session_->viewpoints())
       if (ImGui::Button(name.c_str())) session_->go_to_viewpoint(name);
     ImGui::Separator();
@@ -586,13 +647,19 @@ class App : public ScriptHost {
     bool smooth = r.shading == Shading::Smooth;
     ImGui::Checkbox("smooth shading", &smooth);
     r.shading = smooth ? Shading::Smooth : Shading::Flat;
+    int display = r.display == DisplayMode::Perceived ? 0 : 1;
+    ImGui::RadioButton("perceived", &display, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("photographic", &display, 1);
+    r.display = display == 0 ? DisplayMode::Perceived : DisplayMode::Photographic;
     int exposure = static_cast<int>(r.exposure.mode);
     ImGui::RadioButton("EV", &exposure, 0);
     ImGui::SameLine();
     ImGui::RadioButton("auto", &exposure, 1);
     ImGui::SameLine();
     ImGui::RadioButton("p95", &exposure, 2);
-    if (exposure == 0 && r.exposure.mode != ExposureMode::Manual) r.exposure.ev = session_->render_info().ev;
+    if (exposure == 0 && r.exposure.mode != ExposureMode::Manual)
+      r.exposure.ev = session_->render_info().ev;
     r.exposure.mode = static_cast<ExposureMode>(exposure);
     if (r.exposure.mode == ExposureMode::Manual) {
       float ev = static_cast<float>(r.exposure.ev);
@@ -612,7 +679,8 @@ class App : public ScriptHost {
     if (ImGui::Button("keep this variant")) kept_.push_back(session_->design());
     for (std::size_t k = 0; k < kept_.size(); ++k) {
       ImGui::PushID(static_cast<int>(k));
-      if (ImGui::Button(kept_[k].name.empty() ? "(unnamed)" : kept_[k].name.c_str())) session_->apply(kept_[k]);
+      if (ImGui::Button(kept_[k].name.empty() ? "(unnamed)" : kept_[k].name.c_str()))
+        session_->apply(kept_[k]);
       ImGui::PopID();
     }
     ImGui::Separator();
@@ -627,7 +695,8 @@ class App : public ScriptHost {
     if (ImGui::Button("compare side by side")) session_->compare_with(variant_path_);
     ImGui::SameLine();
     if (ImGui::Button("single")) session_->compare_with("");
-    if (session_->comparison()) ImGui::TextDisabled("right half: %s", session_->comparison()->name.c_str());
+    if (session_->comparison())
+      ImGui::TextDisabled("right half: %s", session_->comparison()->name.c_str());
   }
 
   WindowOptions options_;

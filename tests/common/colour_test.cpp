@@ -340,5 +340,61 @@ TEST(Cct, OutOfRangeTemperaturesThrow) {
   EXPECT_THROW(daylight_rgb(std::nan("")), InputError);
 }
 
+// --- CAT16 ---
+
+TEST(Cat16, DegreeOfAdaptationFollowsCam16) {
+  // D = F (1 - exp((-La - 42) / 92) / 3.6): 1 - exp(-42/92)/3.6 in the dark, towards 1 in
+  // bright light, lower for a dim surround.
+  EXPECT_NEAR(cat16_degree_of_adaptation(0), 1 - std::exp(-42.0 / 92) / 3.6, 1e-12);
+  EXPECT_NEAR(cat16_degree_of_adaptation(1e4), 1.0, 1e-12);
+  for (double la : {1.0, 20.0, 63.7, 318.3, 2000.0}) {
+    EXPECT_GT(cat16_degree_of_adaptation(la * 2), cat16_degree_of_adaptation(la)) << la;
+    EXPECT_NEAR(cat16_degree_of_adaptation(la, 0.9), 0.9 * cat16_degree_of_adaptation(la), 1e-12)
+        << la;
+  }
+}
+
+TEST(Cat16, NoAdaptationIsIdentity) {
+  // Through M16 and its inverse and back, for colours and whites of any kind.
+  const Xyz warm = xy_to_xyz(planckian_xy(2856), 1.0);
+  for (const Rgb& c : {Rgb(0.2, 0.5, 0.9), Rgb(0.8, 0.1, 0.05), Rgb(0.01, 0.02, 0.03)}) {
+    const Xyz x = linear_to_xyz(c);
+    const Xyz y = cat16_adapt(x, warm, kD65White, 0.0);
+    EXPECT_NEAR(y.x, x.x, 1e-12);
+    EXPECT_NEAR(y.y, x.y, 1e-12);
+    EXPECT_NEAR(y.z, x.z, 1e-12);
+  }
+}
+
+TEST(Cat16, CompleteAdaptationMakesTheAdaptingWhiteNeutral) {
+  // A grey surface under a coloured light (white of CCT T) looks neutral once adapted to it,
+  // at the same lightness; half adapted it keeps part of the cast.
+  for (double cct : {2000.0, 2856.0, 4000.0, 10000.0}) {
+    const Xyz white = xy_to_xyz(daylight_xy(cct), 1.0);
+    for (double grey : {0.2, 0.5, 0.8}) {
+      const Xyz surface{white.x * grey, white.y * grey, white.z * grey};
+      const Lab full = xyz_to_lab(cat16_adapt(surface, white, kD65White, 1.0));
+      EXPECT_NEAR(full.l, 100 * std::cbrt(grey) * 1.16 - 16, 1.0) << cct;
+      EXPECT_NEAR(full.a, 0, 1e-9) << cct;
+      EXPECT_NEAR(full.b, 0, 1e-9) << cct;
+      const Lab none = xyz_to_lab(surface);
+      const Lab half = xyz_to_lab(cat16_adapt(surface, white, kD65White, 0.5));
+      const double c_none = std::hypot(none.a, none.b), c_half = std::hypot(half.a, half.b);
+      EXPECT_GT(c_none, 3) << cct;
+      EXPECT_LT(c_half, 0.75 * c_none) << cct;
+      EXPECT_GT(c_half, 0.25 * c_none) << cct;
+    }
+  }
+}
+
+TEST(Cat16, AdaptingThereAndBackIsIdentity) {
+  const Xyz a = xy_to_xyz(planckian_xy(2500), 1.0), b = xy_to_xyz(daylight_locus_xy(7500), 1.0);
+  const Xyz x = linear_to_xyz(Rgb(0.3, 0.6, 0.1));
+  const Xyz back = cat16_adapt(cat16_adapt(x, a, b, 1.0), b, a, 1.0);
+  EXPECT_NEAR(back.x, x.x, 1e-12);
+  EXPECT_NEAR(back.y, x.y, 1e-12);
+  EXPECT_NEAR(back.z, x.z, 1e-12);
+}
+
 }  // namespace
 }  // namespace ca

@@ -61,8 +61,16 @@ Hand hand_made() {
   return h;
 }
 
+// The photographic display at `ev`.
+DisplayMapping photographic(double ev) {
+  DisplayMapping d;
+  d.mode = DisplayMode::Photographic;
+  d.ev = ev;
+  return d;
+}
+
 ColourCardData card_of(const Hand& h, const std::vector<PatchId>* room = nullptr, double ev = 0) {
-  return make_colour_card_data(h.model, h.materials, h.eval, room, Daylight{}, ev);
+  return make_colour_card_data(h.model, h.materials, h.eval, room, Daylight{}, photographic(ev));
 }
 
 const CardMaterial* find(const ColourCardData& d, const std::string& name) {
@@ -413,6 +421,7 @@ TEST(ColourCardJob, CpuAndGpuCardsAgreeAtAFixedExposure) {
   test::gl_context();
   ScreenshotRequest shot = small_shot();
   shot.render.exposure = ExposureSetting::parse("11.5");
+  shot.render.display = DisplayMode::Photographic;
   ColourCardRequest card;
   card.png = (out_dir() / "window-room-gpu.png").string();
   card.output.png_dpi = 40;

@@ -37,7 +37,8 @@ Drawn draw_room() {
   Daylight daylight;
   daylight.sun_direction = kSun;
   evaluator.set_materials(materials);
-  d.light = make_light_state(d.tables, SkyDome(d.tables.equations.sky_leaf_level), daylight, materials);
+  d.light =
+      make_light_state(d.tables, SkyDome(d.tables.equations.sky_leaf_level), daylight, materials);
   evaluator.set_light(d.light);
   evaluator.update();
   d.eval = evaluator.read_back();
@@ -90,17 +91,20 @@ bool sun_through_window(const Model& m, const Vec3& p) {
   return t > 0 && q.x > lo.x && q.x < hi.x && q.z > lo.z && q.z < hi.z;
 }
 
-TEST(Screenshot, PixelsShowTheirPatchesToneMapped) {
+TEST(Screenshot, PixelsShowTheirPatchesInTheDisplayModel) {
+  // The shader's perceived mapping is the CPU's DisplayMapping::display().
   const Drawn& d = room();
-  const double k = exposure_scale_of_ev(d.info.ev);
+  ASSERT_EQ(d.info.display.mode, DisplayMode::Perceived);
   int checked = 0;
   for (std::uint32_t p = 0; p < d.tables.patch_count(); p += 7) {
     const auto px = visible_pixel(d, p);
     if (!px) continue;
-    if (d.tables.materials[d.tables.patch_material[p]].kind == MaterialKind::Glazing) continue;  // below
-    const Rgb want = tone_map(d.eval.patch_radiosity[p] / kPi, k);
+    if (d.tables.materials[d.tables.patch_material[p]].kind == MaterialKind::Glazing)
+      continue;  // below
+    const Rgb want = d.info.display.display(d.eval.patch_radiosity[p] / kPi);
     const std::uint8_t* got = d.image.pixel(px->x, px->y);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], 255 * want[c], 2.0) << "patch " << p << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(got[c], 255 * want[c], 2.0) << "patch " << p << " channel " << c;
     ++checked;
   }
   EXPECT_GT(checked, 50);
@@ -109,7 +113,6 @@ TEST(Screenshot, PixelsShowTheirPatchesToneMapped) {
 TEST(Screenshot, GlazingShowsTheDaylightItLetsThrough) {
   // τ times the unobstructed daylight on the pane's front, as luminance τ·E/π.
   const Drawn& d = room();
-  const double k = exposure_scale_of_ev(d.info.ev);
   const SkyDome dome(d.tables.equations.sky_leaf_level);
   const MaterialState materials = MaterialState::defaults(d.tables);
   int checked = 0;
@@ -118,12 +121,14 @@ TEST(Screenshot, GlazingShowsTheDaylightItLetsThrough) {
     if (d.tables.materials[m].kind != MaterialKind::Glazing) continue;
     const auto px = visible_pixel(d, p);
     if (!px) continue;
-    const Rgb through = unobstructed_irradiance(dome, d.light, materials.ground_reflectance, d.tables.patch_normal[p]) *
+    const Rgb through = unobstructed_irradiance(dome, d.light, materials.ground_reflectance,
+                                                d.tables.patch_normal[p]) *
                         materials.transmittance[m];
     ASSERT_GT(through.luminance(), 1000);
-    const Rgb want = tone_map(through / kPi, k);
+    const Rgb want = d.info.display.display(through / kPi);
     const std::uint8_t* got = d.image.pixel(px->x, px->y);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], 255 * want[c], 2.0) << "glazing patch " << p << " channel " << c;
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(got[c], 255 * want[c], 2.0) << "glazing patch " << p << " channel " << c;
     ++checked;
   }
   EXPECT_GT(checked, 5);
@@ -139,7 +144,8 @@ TEST(Screenshot, SunPatchOnTheFloorIsWhereTheSunDirectionSays) {
     const auto px = visible_pixel(d, p);
     if (!px) continue;
     const double y = Rgb(d.image.pixel(px->x, px->y)[0], d.image.pixel(px->x, px->y)[1],
-                         d.image.pixel(px->x, px->y)[2]).luminance();
+                         d.image.pixel(px->x, px->y)[2])
+                         .luminance();
     if (sun_through_window(d.tables, d.tables.patch_centroid[p])) {
       lit_sum += y;
       ++lit;
@@ -192,7 +198,8 @@ TEST(Screenshot, MissingFileIsAClearError) {
     render_screenshot(r, nullptr);
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/room.h5: no such file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/room.h5: no such file"), std::string::npos)
+        << e.what();
   }
 }
 

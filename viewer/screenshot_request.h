@@ -1,0 +1,31 @@
+// What a headless screenshot asks for (ca-view --headless --screenshot): the file, the image
+// size, the view, the display settings and the material and light choice; and the parsers of
+// the flags that describe a view. Below viewer/screenshot.h and viewer/script.h, which both
+// use it.
+#pragma once
+
+#include <string>
+
+#include "common/eval_request.h"
+#include "common/types.h"
+#include "viewer/camera.h"
+#include "viewer/renderer.h"
+
+namespace ca {
+
+struct ScreenshotRequest {
+  std::string file;
+  std::string png;
+  std::string hdr;  // optional: the view's linear radiance (cd/m² per channel), .hdr or .exr
+  int width = 1280, height = 800;
+  ViewRequest view;
+  RenderSettings render;
+  EvalRequest eval;
+};
+
+// "1280x800" → width, height; InputError naming --size otherwise.
+void parse_size(const std::string& text, int* width, int* height);
+// "x,y,z" → Vec3; InputError naming the flag otherwise.
+Vec3 parse_point(const std::string& text, const char* flag);
+
+}  // namespace ca
