@@ -2,9 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-
 #include <glm/gtc/matrix_transform.hpp>
+#include <limits>
 
 #include "common/error.h"
 
@@ -73,17 +72,18 @@ ViewKind parse_view_kind(const std::string& name) {
   if (name == "elevation-south") return ViewKind::ElevationSouth;
   if (name == "elevation-west") return ViewKind::ElevationWest;
   if (name == "plan") return ViewKind::Plan;
-  throw InputError("--view: \"" + name +
-                   "\" is not one of perspective, elevation-north, elevation-east, elevation-south, "
-                   "elevation-west, plan");
+  throw InputError(
+      "--view: \"" + name +
+      "\" is not one of perspective, elevation-north, elevation-east, elevation-south, "
+      "elevation-west, plan");
 }
 
 glm::dmat4 Camera::view_projection(double aspect) const {
   const glm::dmat4 view = glm::lookAt(eye - origin, target - origin, up);
   if (projection) return *projection * view;
   const glm::dmat4 proj =
-      orthographic ? glm::ortho(-half_height * aspect, half_height * aspect, -half_height, half_height,
-                                near_plane, far_plane)
+      orthographic ? glm::ortho(-half_height * aspect, half_height * aspect, -half_height,
+                                half_height, near_plane, far_plane)
                    : glm::perspective(fov_y_deg * kDegree, aspect, near_plane, far_plane);
   return proj * view;
 }
@@ -110,10 +110,18 @@ Camera make_camera(const Model& model, const ViewRequest& view, double aspect) {
     c.near_plane = 0.01;
   };
   switch (view.kind) {
-    case ViewKind::ElevationNorth: side({0, 1, 0}, size.x, size.z); break;
-    case ViewKind::ElevationSouth: side({0, -1, 0}, size.x, size.z); break;
-    case ViewKind::ElevationEast: side({1, 0, 0}, size.y, size.z); break;
-    case ViewKind::ElevationWest: side({-1, 0, 0}, size.y, size.z); break;
+    case ViewKind::ElevationNorth:
+      side({0, 1, 0}, size.x, size.z);
+      break;
+    case ViewKind::ElevationSouth:
+      side({0, -1, 0}, size.x, size.z);
+      break;
+    case ViewKind::ElevationEast:
+      side({1, 0, 0}, size.y, size.z);
+      break;
+    case ViewKind::ElevationWest:
+      side({-1, 0, 0}, size.y, size.z);
+      break;
     case ViewKind::Plan:
       side({0, 0, 1}, size.x, size.y);
       c.up = {0, 1, 0};  // north up
@@ -128,13 +136,16 @@ Camera make_camera(const Model& model, const ViewRequest& view, double aspect) {
           c.target = w.target;
         } else {
           c.target = b.centre();
-          c.eye = b.centre() + glm::normalize(Vec3(1, -1.3, 0.9)) * (radius / std::tan(0.5 * view.fov_y_deg * kDegree));
+          c.eye = b.centre() + glm::normalize(Vec3(1, -1.3, 0.9)) *
+                                   (radius / std::tan(0.5 * view.fov_y_deg * kDegree));
         }
       }
       if (view.eye) c.eye = *view.eye;
       if (view.target) c.target = *view.target;
-      if (glm::length(c.eye - c.target) < 1e-9) throw InputError("--camera and --target are the same point");
-      if (glm::length(glm::cross(c.target - c.eye, c.up)) < 1e-9 * glm::length(c.target - c.eye)) c.up = {0, 1, 0};
+      if (glm::length(c.eye - c.target) < 1e-9)
+        throw InputError("--camera and --target are the same point");
+      if (glm::length(glm::cross(c.target - c.eye, c.up)) < 1e-9 * glm::length(c.target - c.eye))
+        c.up = {0, 1, 0};
       c.near_plane = 0.02;
       break;
     }

@@ -6,17 +6,23 @@
 // frame centred on `origin` so float vertex positions keep the millimetres.
 #pragma once
 
+#include <glm/glm.hpp>
 #include <optional>
 #include <string>
-
-#include <glm/glm.hpp>
 
 #include "common/model.h"
 #include "common/types.h"
 
 namespace ca {
 
-enum class ViewKind { Perspective, ElevationNorth, ElevationEast, ElevationSouth, ElevationWest, Plan };
+enum class ViewKind {
+  Perspective,
+  ElevationNorth,
+  ElevationEast,
+  ElevationSouth,
+  ElevationWest,
+  Plan
+};
 
 // "perspective", "elevation-north", ..., "plan"; InputError naming the choices otherwise.
 ViewKind parse_view_kind(const std::string& name);
@@ -24,10 +30,10 @@ ViewKind parse_view_kind(const std::string& name);
 struct Camera {
   Vec3 eye, target, up{0, 0, 1};
   bool orthographic = false;
-  double fov_y_deg = 60;    // perspective
-  double half_height = 1;   // orthographic, metres
+  double fov_y_deg = 60;   // perspective
+  double half_height = 1;  // orthographic, metres
   double near_plane = 0.05, far_plane = 1000;
-  Vec3 origin;              // the drawing frame's origin (the model's centre)
+  Vec3 origin;  // the drawing frame's origin (the model's centre)
   // Replaces the perspective/orthographic projection (and ignores the aspect) when set: a
   // calibrated projector's intrinsics (viewer/projector_calibration.h).
   std::optional<glm::dmat4> projection;

@@ -5,20 +5,37 @@
 namespace ca {
 
 CpuDisplay::CpuDisplay(const Model& model)
-    : model_(model), dome_(model.equations.sky_leaf_level), display_(std::max<std::size_t>(16, 16 * model.patch_count())) {}
+    : model_(model),
+      dome_(model.equations.sky_leaf_level),
+      display_(std::max<std::size_t>(16, 16 * model.patch_count())),
+      surface_(std::max<std::size_t>(16, 16 * model.patch_count())) {}
 
 void CpuDisplay::update(const MaterialState& materials, const LightState& light) {
   evaluation_ = evaluate(model_, materials, light, options_);
   const std::vector<Rgb> through = glazing_view(model_, dome_, light, materials);
+  // The direct sun of each patch (the sky's part of direct_sky_and_sun set to 0), taken out
+  // of the display values: the renderer adds it per pixel.
+  LightState sun_only = light;
+  for (Vec3& m : sun_only.node_moment) m = Vec3(0);
+  const std::vector<Rgb> mono = monomial_values(model_, materials);
+  const std::vector<float> surface = patch_surface_values(model_, materials);
   std::vector<float> values(4 * model_.patch_count());
   for (std::size_t p = 0; p < model_.patch_count(); ++p) {
-    const Rgb b = evaluation_.patch_radiosity[p] + through[p];
+    const Rgb sun =
+        direct_sky_and_sun(model_.equations.patches, p, model_.patch_normal[p], sun_only, mono);
+    const Rgb rho(surface[4 * p], surface[4 * p + 1], surface[4 * p + 2]);
+    const Rgb b = evaluation_.patch_radiosity[p] - rho * sun + through[p];
     values[4 * p] = static_cast<float>(b.r);
     values[4 * p + 1] = static_cast<float>(b.g);
     values[4 * p + 2] = static_cast<float>(b.b);
-    values[4 * p + 3] = static_cast<float>(evaluation_.patch_irradiance[p].luminance());
+    values[4 * p + 3] =
+        static_cast<float>(evaluation_.patch_irradiance[p].luminance() - sun.luminance());
   }
-  if (!values.empty()) display_.upload(0, values.size() * 4, values.data());
+  if (!values.empty()) {
+    display_.upload(0, values.size() * 4, values.data());
+    surface_.upload(0, surface.size() * 4, surface.data());
+  }
+  sun_ = display_sun_of(light);
 }
 
 }  // namespace ca

@@ -23,13 +23,16 @@ class CpuDisplay : public DisplaySource {
   const Evaluation& evaluation() const { return evaluation_; }
   const gl::Buffer& patch_display() const override { return display_; }
   std::vector<Rgb> patch_irradiance() const override { return evaluation_.patch_irradiance; }
+  const gl::Buffer& patch_surface() const override { return surface_; }
+  DisplaySun display_sun() const override { return sun_; }
 
  private:
   const Model& model_;
   SkyDome dome_;
   EvaluationOptions options_;
   Evaluation evaluation_;
-  gl::Buffer display_;
+  gl::Buffer display_, surface_;
+  DisplaySun sun_;
 };
 
 }  // namespace ca

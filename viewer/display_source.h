@@ -1,6 +1,8 @@
 // What the renderer draws: per patch vec4 (float) — the radiosity r, g, b (for glazing the
-// daylight it lets through, see glazing_view) and the illuminance (lux) — in a GPU buffer,
-// from the GPU evaluator or from the CPU evaluator (viewer/cpu_display.h).
+// daylight it lets through, see glazing_view) and the illuminance (lux), both without the
+// direct sun, which the renderer adds per pixel (shadow map) — in a GPU buffer, from the GPU
+// evaluator or from the CPU evaluator (viewer/cpu_display.h); with the surfaces' reflectance
+// and transmittance and the sun to add.
 #pragma once
 
 #include <string>
@@ -20,6 +22,17 @@ enum class EvaluatorChoice { Auto, Gpu, Cpu };
 // "auto", "gpu", "cpu"; InputError otherwise.
 EvaluatorChoice parse_evaluator_choice(const std::string& name);
 
+// The direct sun the renderer adds per pixel.
+struct DisplaySun {
+  Vec3 direction{0, 0, 1};  // towards the sun, world frame, unit
+  Rgb normal_lx;            // illuminance per channel on a plane facing the sun; 0: no sun
+};
+DisplaySun display_sun_of(const LightState& light);
+
+// Per patch vec4: the reflectance r, g, b (0 for glazing) and the transmittance (glazing; 0
+// elsewhere) of `materials`.
+std::vector<float> patch_surface_values(const Model& tables, const MaterialState& materials);
+
 class DisplaySource {
  public:
   virtual ~DisplaySource() = default;
@@ -27,6 +40,9 @@ class DisplaySource {
   // Per patch the irradiance (lx per channel) of the last evaluation, on the CPU: the colour
   // of the light that falls on what is in view, for the display's chromatic adaptation.
   virtual std::vector<Rgb> patch_irradiance() const = 0;
+  // Per patch vec4 (float): patch_surface_values of the materials evaluated.
+  virtual const gl::Buffer& patch_surface() const = 0;
+  virtual DisplaySun display_sun() const = 0;
 };
 
 // Per patch: 0 for opaque patches; for glazing, τ times the unobstructed daylight on its

@@ -42,10 +42,14 @@ HeadlessContext::HeadlessContext(bool debug) {
   if (!eglInitialize(display, &major, &minor)) egl_fail("eglInitialize");
   display_ = display;
   if (!eglBindAPI(EGL_OPENGL_API)) egl_fail("eglBindAPI(EGL_OPENGL_API)");
-  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 4,
-                               EGL_CONTEXT_MINOR_VERSION, 5,
-                               EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
-                               EGL_CONTEXT_OPENGL_DEBUG, debug ? EGL_TRUE : EGL_FALSE,
+  const EGLint attributes[] = {EGL_CONTEXT_MAJOR_VERSION,
+                               4,
+                               EGL_CONTEXT_MINOR_VERSION,
+                               5,
+                               EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                               EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                               EGL_CONTEXT_OPENGL_DEBUG,
+                               debug ? EGL_TRUE : EGL_FALSE,
                                EGL_NONE};
   // No config and no surface: EGL_KHR_no_config_context + EGL_KHR_surfaceless_context.
   EGLContext context = eglCreateContext(display, EGL_NO_CONFIG_KHR, EGL_NO_CONTEXT, attributes);
@@ -69,7 +73,8 @@ HeadlessContext::~HeadlessContext() {
   if (--live_contexts == 0) {
     eglTerminate(display_);
   } else if (previous_ != EGL_NO_CONTEXT) {
-    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE, previous_);  // the one made before this
+    eglMakeCurrent(display_, EGL_NO_SURFACE, EGL_NO_SURFACE,
+                   previous_);  // the one made before this
   }
 }
 

@@ -20,9 +20,9 @@ class HeadlessContext {
   std::string renderer() const;
 
  private:
-  void* display_ = nullptr;  // EGLDisplay
-  void* context_ = nullptr;  // EGLContext
-  void* previous_ = nullptr; // the context current when this one was made, current again after it
+  void* display_ = nullptr;   // EGLDisplay
+  void* context_ = nullptr;   // EGLContext
+  void* previous_ = nullptr;  // the context current when this one was made, current again after it
 };
 
 }  // namespace ca

@@ -12,19 +12,27 @@ thread_local std::string pending_debug_error;
 
 const char* error_name(GLenum e) {
   switch (e) {
-    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
-    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
-    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
-    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
-    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
-    case GL_STACK_OVERFLOW: return "GL_STACK_OVERFLOW";
-    case GL_STACK_UNDERFLOW: return "GL_STACK_UNDERFLOW";
-    default: return "unknown GL error";
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    case GL_STACK_OVERFLOW:
+      return "GL_STACK_OVERFLOW";
+    case GL_STACK_UNDERFLOW:
+      return "GL_STACK_UNDERFLOW";
+    default:
+      return "unknown GL error";
   }
 }
 
 void APIENTRY debug_callback(GLenum /*source*/, GLenum type, GLuint id, GLenum severity,
-                               GLsizei length, const GLchar* message, const void* /*user*/) {
+                             GLsizei length, const GLchar* message, const void* /*user*/) {
   if (type != GL_DEBUG_TYPE_ERROR && severity != GL_DEBUG_SEVERITY_HIGH) return;
   if (!pending_debug_error.empty()) return;
   std::ostringstream s;
@@ -112,12 +120,14 @@ Buffer::Buffer(std::size_t bytes, const void* data) : bytes_(bytes == 0 ? 4 : by
 
 void Buffer::upload(std::size_t offset, std::size_t bytes, const void* data) {
   if (bytes == 0) return;
-  CA_GL(glNamedBufferSubData(h_.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes), data));
+  CA_GL(glNamedBufferSubData(h_.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes),
+                             data));
 }
 
 void Buffer::download(std::size_t offset, std::size_t bytes, void* data) const {
   if (bytes == 0) return;
-  CA_GL(glGetNamedBufferSubData(h_.id(), static_cast<GLintptr>(offset), static_cast<GLsizeiptr>(bytes), data));
+  CA_GL(glGetNamedBufferSubData(h_.id(), static_cast<GLintptr>(offset),
+                                static_cast<GLsizeiptr>(bytes), data));
 }
 
 void Buffer::bind_storage(GLuint binding) const {

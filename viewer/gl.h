@@ -30,9 +30,9 @@ void enable_debug_output();
 }  // namespace ca::gl
 
 // Every GL call of the viewer goes through CA_GL: CA_GL(glBindBuffer(GL_ARRAY_BUFFER, b)).
-#define CA_GL(call)                            \
-  do {                                         \
-    call;                                      \
+#define CA_GL(call)                             \
+  do {                                          \
+    call;                                       \
     ::ca::gl::check(#call, __FILE__, __LINE__); \
   } while (0)
 
@@ -67,12 +67,24 @@ class Handle {
   GLuint id_ = 0;
 };
 
-struct BufferTraits { static void destroy(GLuint id) { glDeleteBuffers(1, &id); } };
-struct TextureTraits { static void destroy(GLuint id) { glDeleteTextures(1, &id); } };
-struct FramebufferTraits { static void destroy(GLuint id) { glDeleteFramebuffers(1, &id); } };
-struct VertexArrayTraits { static void destroy(GLuint id) { glDeleteVertexArrays(1, &id); } };
-struct ShaderTraits { static void destroy(GLuint id) { glDeleteShader(id); } };
-struct ProgramTraits { static void destroy(GLuint id) { glDeleteProgram(id); } };
+struct BufferTraits {
+  static void destroy(GLuint id) { glDeleteBuffers(1, &id); }
+};
+struct TextureTraits {
+  static void destroy(GLuint id) { glDeleteTextures(1, &id); }
+};
+struct FramebufferTraits {
+  static void destroy(GLuint id) { glDeleteFramebuffers(1, &id); }
+};
+struct VertexArrayTraits {
+  static void destroy(GLuint id) { glDeleteVertexArrays(1, &id); }
+};
+struct ShaderTraits {
+  static void destroy(GLuint id) { glDeleteShader(id); }
+};
+struct ProgramTraits {
+  static void destroy(GLuint id) { glDeleteProgram(id); }
+};
 
 // An immutable-storage buffer (glNamedBufferStorage), dynamic so that it can be updated.
 class Buffer {

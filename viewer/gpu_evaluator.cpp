@@ -87,6 +87,7 @@ struct SetBuffers {
   const GpuReceiverRows* rows = nullptr;
   std::uint32_t count = 0;
   gl::Buffer normals, sky_run_sums, term_run_sums, groups, next, irradiance;
+  gl::Buffer direct_sun;  // per receiver rgb: the direct sun in the irradiance
 };
 
 }  // namespace
@@ -100,6 +101,7 @@ struct GpuEvaluator::Impl {
   gl::Buffer mono, lights, moments, patch_material, reflect, exitance, area, partials;
   gl::Buffer radiosity, display;
   gl::Buffer glazing_view_buffer;  // per patch rgb (float): viewer/display_source.h glazing_view
+  gl::Buffer surface;              // per patch vec4: viewer/display_source.h patch_surface_values
   std::uint32_t group_count = 1;
   std::uint32_t exact_bounces = 0;
   std::vector<double> cap_materials;  // per material: 1 if non-glazing patches use it
@@ -142,6 +144,7 @@ struct GpuEvaluator::Impl {
       s.groups = real.zeros(3 * std::size_t{s.count} * group_count);
       s.next = real.zeros(3 * std::size_t{s.count});
       s.irradiance = real.zeros(3 * std::size_t{s.count});
+      s.direct_sun = real.zeros(std::max<std::size_t>(3, 3 * std::size_t{s.count}));
     }
     std::vector<std::uint32_t> pm(t.patch_material.begin(), t.patch_material.end());
     patch_material = gl::Buffer(pm.size() * 4, pm.data());
@@ -225,6 +228,7 @@ struct GpuEvaluator::Impl {
     s.groups.bind_storage(shaders::kGroups);
     s.next.bind_storage(shaders::kNext);
     s.irradiance.bind_storage(shaders::kIrradiance);
+    s.direct_sun.bind_storage(shaders::kDirectSun);
   }
 
   void bind_state() {
@@ -265,6 +269,9 @@ struct GpuEvaluator::Impl {
     }
     reflect = real.buffer(flatten(rho));
     exitance = real.buffer(flatten(e));
+    const std::vector<float> sv = patch_surface_values(t, materials);
+    surface =
+        gl::Buffer(std::max<std::size_t>(16, sv.size() * 4), sv.empty() ? nullptr : sv.data());
   }
 
   void light_sums(bool with_terms) {
@@ -450,6 +457,8 @@ Evaluation GpuEvaluator::read_back() const {
 }
 
 const gl::Buffer& GpuEvaluator::patch_display() const { return impl_->display; }
+const gl::Buffer& GpuEvaluator::patch_surface() const { return impl_->surface; }
+DisplaySun GpuEvaluator::display_sun() const { return display_sun_of(impl_->light); }
 
 std::vector<Rgb> GpuEvaluator::patch_irradiance() const {
   const Impl& m = *impl_;

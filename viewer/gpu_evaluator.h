@@ -69,12 +69,15 @@ class GpuEvaluator : public DisplaySource {
   // The results of the last update, read back (irradiance, radiosity; per channel).
   Evaluation read_back() const;
 
-  // Per patch vec4 (float): radiosity r, g, b and the luminance of the irradiance (lux), for
-  // drawing; valid after update(). A glazing patch shows τ·H instead of its radiosity (0): the
-  // light arriving on its front passed through, i.e. what the window looks like from behind
-  // when the outside is taken as uniformly bright (the viewer does not draw the sky itself).
+  // Per patch vec4 (float): radiosity r, g, b and the luminance of the irradiance (lux),
+  // both without the direct sun (the renderer adds it per pixel), for drawing; valid after
+  // update(). A glazing patch shows τ·H instead of its radiosity (0): the light arriving on
+  // its front passed through, i.e. what the window looks like from behind when the outside
+  // is taken as uniformly bright (the viewer does not draw the sky itself).
   const gl::Buffer& patch_display() const override;
   std::vector<Rgb> patch_irradiance() const override;
+  const gl::Buffer& patch_surface() const override;  // valid after update()
+  DisplaySun display_sun() const override;
 
  private:
   struct Impl;

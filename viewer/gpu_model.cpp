@@ -18,8 +18,8 @@ struct Stage {
 };
 
 constexpr Stage kStages[] = {
-    {Kind::Sky, Receivers::Patches},   {Kind::Sky, Receivers::Sensors},
-    {Kind::Terms, Receivers::Patches}, {Kind::Terms, Receivers::Sensors},
+    {Kind::Sky, Receivers::Patches},       {Kind::Sky, Receivers::Sensors},
+    {Kind::Terms, Receivers::Patches},     {Kind::Terms, Receivers::Sensors},
     {Kind::Transport, Receivers::Patches}, {Kind::Transport, Receivers::Sensors},
 };
 constexpr std::size_t kStageCount = sizeof(kStages) / sizeof(kStages[0]);
@@ -55,7 +55,9 @@ struct GpuModel::Stream {
 };
 
 GpuModel::GpuModel(const ModelFile& file, std::uint64_t chunk_rows)
-    : tables_(file.tables()), has_transport_(file.has_transport()), stream_(std::make_unique<Stream>()) {
+    : tables_(file.tables()),
+      has_transport_(file.has_transport()),
+      stream_(std::make_unique<Stream>()) {
   CA_CHECK_GT(chunk_rows, 0u);
   stream_->file = &file;
   stream_->chunk_rows = chunk_rows;
@@ -70,7 +72,8 @@ GpuModel::GpuModel(const ModelFile& file, std::uint64_t chunk_rows)
     require_u32(r.sky_entries, set + " sky entries", file);
     require_u32(r.terms, set + " terms", file);
     require_u32(r.transport_entries, set + " transport entries", file);
-    require_u32(r.receivers * static_cast<std::uint64_t>(r.groups_per_receiver) + 1, set + " groups", file);
+    require_u32(r.receivers * static_cast<std::uint64_t>(r.groups_per_receiver) + 1,
+                set + " groups", file);
     r.sky_entry_buffer = gl::Buffer(r.sky_entries * sizeof(SkyTreeEntry));
     r.term_buffer = gl::Buffer(r.terms * sizeof(Term));
     r.transport_buffer = gl::Buffer(r.transport_entries * sizeof(TransportEntry));
@@ -139,7 +142,8 @@ bool GpuModel::stream_next(const StreamProgressCallback& progress) {
     std::vector<SkyTreeEntry> entries(count);
     file.read_sky_entries(stage.which, begin, entries);
     record_runs(entries);
-    r.sky_entry_buffer.upload(begin * sizeof(SkyTreeEntry), count * sizeof(SkyTreeEntry), entries.data());
+    r.sky_entry_buffer.upload(begin * sizeof(SkyTreeEntry), count * sizeof(SkyTreeEntry),
+                              entries.data());
   } else if (stage.kind == Kind::Terms) {
     std::vector<Term> terms(count);
     file.read_terms(stage.which, begin, terms);
@@ -178,7 +182,8 @@ bool GpuModel::stream_next(const StreamProgressCallback& progress) {
     ++s.stage;
   }
   if (progress) progress({stage_name(stage), s.rows_done, rows_total_});
-  while (s.stage < kStageCount && kStages[s.stage].kind == Kind::Transport && !has_transport_) ++s.stage;
+  while (s.stage < kStageCount && kStages[s.stage].kind == Kind::Transport && !has_transport_)
+    ++s.stage;
   if (s.stage == kStageCount) stream_.reset();
   return true;
 }

@@ -24,8 +24,8 @@
 namespace ca {
 
 struct StreamProgress {
-  std::string stage;              // "sky patches", "terms sensors", "transport patches", ...
-  std::uint64_t rows_done = 0;    // over all stages
+  std::string stage;            // "sky patches", "terms sensors", "transport patches", ...
+  std::uint64_t rows_done = 0;  // over all stages
   std::uint64_t rows_total = 0;
 };
 using StreamProgressCallback = std::function<void(const StreamProgress&)>;

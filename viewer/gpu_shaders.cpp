@@ -6,7 +6,8 @@ namespace {
 
 std::string prelude(bool fp64) {
   std::string s = "#version 450\n";
-  s += fp64 ? "#define real double\n#define real3 dvec3\n" : "#define real float\n#define real3 vec3\n";
+  s += fp64 ? "#define real double\n#define real3 dvec3\n"
+            : "#define real float\n#define real3 vec3\n";
   s += R"(layout(local_size_x = 64) in;
 #define LOAD3(b, i) real3(b[3u * (i)], b[3u * (i) + 1u], b[3u * (i) + 2u])
 #define STORE3(b, i, v) { b[3u * (i)] = (v).x; b[3u * (i) + 1u] = (v).y; b[3u * (i) + 2u] = (v).z; }
@@ -90,7 +91,8 @@ std::string combine(bool fp64) {
          buffer(kTermRunMonomial, "readonly", "uint term_run_monomial[]") +
          buffer(kTermRunSums, "readonly", "real run_sum[]") +
          buffer(kMonomialValues, "readonly", "real mono[]") +
-         buffer(kGroups, "writeonly", "real groups[]") + R"(
+         buffer(kGroups, "writeonly", "real groups[]") +
+         buffer(kDirectSun, "writeonly", "real direct_sun[]") + R"(
 uniform real3 sky_tint;
 uniform real3 sun_tint;
 uniform uint group_count;    // G = D + 1
@@ -105,10 +107,14 @@ real3 group_sum(uint g) {
 void main() {
   uint i = invocation();
   if (i >= count) return;
-  real3 h = real3(0);
-  for (uint r = sky_receiver_runs[i]; r < sky_receiver_runs[i + 1u]; ++r)
-    h += (sky_run_sum[2u * r] * sky_tint + sky_run_sum[2u * r + 1u] * sun_tint) *
-         LOAD3(mono, sky_run_monomial[r]);
+  real3 h = real3(0), sun = real3(0);
+  for (uint r = sky_receiver_runs[i]; r < sky_receiver_runs[i + 1u]; ++r) {
+    real3 mu = LOAD3(mono, sky_run_monomial[r]);
+    h += sky_run_sum[2u * r] * sky_tint * mu;
+    sun += sky_run_sum[2u * r + 1u] * sun_tint * mu;
+  }
+  h += sun;
+  STORE3(direct_sun, i, sun);
   if (with_terms) h += group_sum(i * group_count);
   STORE3(groups, i * group_count, h);
   for (uint d = 1u; d < group_count; ++d) {
@@ -129,7 +135,8 @@ std::string full_pass(bool fp64) {
          buffer(kTerms, "readonly", "TermEntry terms[]") +
          buffer(kLightValues, "readonly", "real light_values[]") +
          buffer(kMonomialValues, "readonly", "real mono[]") +
-         buffer(kGroups, "writeonly", "real groups[]") + R"(
+         buffer(kGroups, "writeonly", "real groups[]") +
+         buffer(kDirectSun, "writeonly", "real direct_sun[]") + R"(
 uniform real3 sun_direction;
 uniform real sun_normal_lx;
 uniform uint sun_nodes[16];
@@ -163,6 +170,7 @@ void main() {
         if (sun_nodes[k] == x.node) { sun += real(x.fraction) * sun_normal_lx * sun_cos * mu; break; }
   }
   real3 h = sky * sky_tint + sun * sun_tint;
+  STORE3(direct_sun, i, sun * sun_tint);
   if (with_terms) h += group_sum(i * group_count);
   STORE3(groups, i * group_count, h);
   for (uint d = 1u; d < group_count; ++d) {
@@ -179,8 +187,8 @@ std::string gather(bool fp64) {
          buffer(kMonomialValues, "readonly", "real mono[]") +
          buffer(kPatchMaterial, "readonly", "uint patch_material[]") +
          buffer(kMaterialReflect, "readonly", "real reflect[]") +
-         buffer(kSource, "readonly", "real src[]") +
-         buffer(kGroups, "writeonly", "real dst[]") + R"(
+         buffer(kSource, "readonly", "real src[]") + buffer(kGroups, "writeonly", "real dst[]") +
+         R"(
 uniform uint src_stride, src_offset;  // source value of patch j: src[j·stride + offset]
 uniform uint dst_stride, dst_offset;
 void main() {
@@ -243,7 +251,8 @@ std::string finalise(bool fp64) {
          buffer(kMaterialExitance, "readonly", "real exitance[]") +
          buffer(kRadiosity, "writeonly", "real radiosity[]") +
          buffer(kDisplay, "writeonly", "vec4 display[]") +
-         buffer(kGlazingView, "readonly", "float glazing_view[]") + R"(
+         buffer(kGlazingView, "readonly", "float glazing_view[]") +
+         buffer(kDirectSun, "readonly", "real direct_sun[]") + R"(
 uniform uint group_count;
 uniform bool use_next;
 uniform bool tail;
@@ -272,7 +281,10 @@ void main() {
     real lux = real(0.2126) * total.x + real(0.7152) * total.y + real(0.0722) * total.z;
     // Glazing shows the daylight it lets through (viewer/gpu_evaluator.h); 0 elsewhere.
     vec3 through = vec3(glazing_view[3u * i], glazing_view[3u * i + 1u], glazing_view[3u * i + 2u]);
-    display[i] = vec4(vec3(b) + through, float(lux));
+    // Without the patch-level direct sun: the renderer adds it per pixel.
+    real3 sun = LOAD3(direct_sun, i);
+    real sun_lux = real(0.2126) * sun.x + real(0.7152) * sun.y + real(0.0722) * sun.z;
+    display[i] = vec4(vec3(b - LOAD3(reflect, m) * sun) + through, float(lux - sun_lux));
   }
 }
 )";

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <glm/gtc/matrix_transform.hpp>
 #include <memory>
 
 #include "common/error.h"
@@ -47,29 +48,105 @@ uniform mat4 view_projection;
 uniform bool per_corner;
 uniform bool use_layout;
 out vec4 value;
+out vec3 world;  // the point on the model's own geometry (also under a layout), origin-relative
 flat out uint patch_id;
 void main() {
   uint p = uint(gl_VertexID) / 3u, k = uint(gl_VertexID) % 3u;
   uint v = triangles[3u * p + k];
+  world = vec3(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u]);
   vec3 x = use_layout ? vec3(layout_positions[9u * p + 3u * k], layout_positions[9u * p + 3u * k + 1u], layout_positions[9u * p + 3u * k + 2u])
-                      : vec3(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u]);
+                      : world;
   gl_Position = view_projection * vec4(x, 1.0);
   value = per_corner ? values[3u * p + k] : values[p];
   patch_id = p;
 }
 )";
 
-// Radiance (cd/m² per channel) = radiosity / π; alpha carries the illuminance.
+// Radiance (cd/m² per channel) = radiosity / π; alpha carries the illuminance. The display
+// values come without the direct sun; it is added here per pixel: the sun's normal
+// illuminance × cos × visibility from the shadow map × the transmittance of the panes between
+// the point and the sun (the glazing map), times the patch's reflectance.
 const char* kPatchFragment = R"(#version 450
 layout(std430, binding = 4) readonly buffer B4 { uint two_sided[]; };  // per patch: glazing
+layout(std430, binding = 5) readonly buffer B5 { vec4 surface[]; };    // ρ rgb, τ
+layout(std430, binding = 6) readonly buffer B6 { float normals[]; };
+uniform bool sun_on;
+uniform vec3 sun_direction;
+uniform vec3 sun_lx;        // normal illuminance per channel
+uniform mat4 sun_vp;        // origin-relative world → the sun's clip space
+uniform float sun_texel;    // world size of a shadow-map texel
+uniform float sun_depth_per_metre;
+uniform sampler2D sun_depth;     // nearest opaque surface, window depth 0..1
+uniform sampler2D sun_tau;       // product of the transmittances of the panes in front of it
+uniform sampler2D sun_pane;      // nearest pane's depth (1: none)
 in vec4 value;
+in vec3 world;
 flat in uint patch_id;
 layout(location = 0) out vec4 hdr;
 layout(location = 1) out uint id;
+const vec3 kLuminance = vec3(0.2126, 0.7152, 0.0722);
 void main() {
   if (!gl_FrontFacing && two_sided[patch_id] == 0u) discard;
-  hdr = vec4(value.rgb / 3.14159265358979, value.a);
+  vec3 radiosity = value.rgb;
+  float lux = value.a;
+  if (sun_on && two_sided[patch_id] == 0u) {
+    vec3 n = vec3(normals[3u * patch_id], normals[3u * patch_id + 1u], normals[3u * patch_id + 2u]);
+    float c = dot(n, sun_direction);
+    if (c > 0.0) {
+      vec4 q = sun_vp * vec4(world + n * (1.5 * sun_texel), 1.0);
+      vec3 u = q.xyz / q.w * 0.5 + 0.5;
+      vec2 size = vec2(textureSize(sun_depth, 0));
+      float bias = 0.5 * sun_texel * sqrt(max(0.0, 1.0 - c * c)) / max(c, 0.05);
+      // 2×2 percentage-closer filtering.
+      float lit = 0.0;
+      vec2 base = u.xy * size - 0.5;
+      vec2 f = fract(base);
+      ivec2 b = ivec2(floor(base));
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          ivec2 t = clamp(b + ivec2(dx, dy), ivec2(0), ivec2(size) - 1);
+          float w = (dx == 0 ? 1.0 - f.x : f.x) * (dy == 0 ? 1.0 - f.y : f.y);
+          lit += w * (u.z - bias * sun_depth_per_metre <= texelFetch(sun_depth, t, 0).r ? 1.0 : 0.0);
+        }
+      ivec2 t = clamp(ivec2(u.xy * size), ivec2(0), ivec2(size) - 1);
+      float tau = u.z > texelFetch(sun_pane, t, 0).r ? texelFetch(sun_tau, t, 0).r : 1.0;
+      vec3 e = sun_lx * (c * lit * tau);
+      radiosity += surface[patch_id].rgb * e;
+      lux += dot(e, kLuminance);
+    }
+  }
+  hdr = vec4(radiosity / 3.14159265358979, lux);
   id = patch_id;
+}
+)";
+
+// The sun's view: opaque patches into the depth map; glazing (depth-tested against it, no
+// depth write) multiplies the transmittance target and keeps its nearest depth (GL_MIN).
+const char* kSunVertex = R"(#version 450
+layout(std430, binding = 0) readonly buffer B0 { float positions[]; };
+layout(std430, binding = 1) readonly buffer B1 { uint triangles[]; };
+layout(std430, binding = 4) readonly buffer B4 { uint two_sided[]; };
+uniform mat4 sun_vp;
+uniform bool glazing_pass;
+flat out uint patch_id;
+void main() {
+  uint p = uint(gl_VertexID) / 3u, k = uint(gl_VertexID) % 3u;
+  uint v = triangles[3u * p + k];
+  bool glazing = two_sided[p] != 0u;
+  gl_Position = glazing == glazing_pass ? sun_vp * vec4(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u], 1.0)
+                                        : vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume
+  patch_id = p;
+}
+)";
+
+const char* kSunFragment = R"(#version 450
+layout(std430, binding = 5) readonly buffer B5 { vec4 surface[]; };
+flat in uint patch_id;
+layout(location = 0) out vec4 tau;
+layout(location = 1) out vec4 pane_depth;
+void main() {
+  tau = vec4(surface[patch_id].a);
+  pane_depth = vec4(gl_FragCoord.z);
 }
 )";
 
@@ -183,7 +260,13 @@ struct Renderer::Impl {
   gl::Buffer two_sided;
   std::vector<std::uint32_t> glazing;  // per patch: 1 for glazing
   bool use_layout = false;
-  gl::Program smooth, patch_program, display_program, text_program;
+  gl::Program smooth, patch_program, display_program, text_program, sun_program;
+  gl::Buffer normals;
+  // The sun's view (viewer/renderer.h): made on first use.
+  static constexpr int kSunMapSize = 2048;
+  std::unique_ptr<gl::Texture2D> sun_depth, sun_tau, sun_pane;
+  std::unique_ptr<gl::Framebuffer> sun_opaque_fbo, sun_glazing_fbo;
+  double radius = 1;  // of the model's bounding sphere about the origin
   gl::VertexArray empty_vao, text_vao;
   // The targets of the last draw, kept while the size stays.
   int target_width = 0, target_height = 0;
@@ -240,6 +323,74 @@ struct Renderer::Impl {
     patch_program = gl::Program::graphics(kPatchVertex, kPatchFragment);
     display_program = gl::Program::graphics(kFullScreenVertex, kDisplayFragment);
     text_program = gl::Program::graphics(kTextVertex, kTextFragment);
+    sun_program = gl::Program::graphics(kSunVertex, kSunFragment);
+    std::vector<float> nv;
+    for (const Vec3& n : t.patch_normal)
+      for (int k = 0; k < 3; ++k) nv.push_back(static_cast<float>(n[k]));
+    normals =
+        gl::Buffer(std::max<std::size_t>(16, nv.size() * 4), nv.empty() ? nullptr : nv.data());
+    radius = t.vertices.empty() ? 1.0 : std::max(1e-3, 0.5 * glm::length(hi - lo));
+  }
+
+  // The sun's orthographic view of the model's bounding sphere: clip from origin-relative world.
+  glm::dmat4 sun_view_projection(const Vec3& towards_sun) const {
+    const Vec3 up = std::abs(towards_sun.z) < 0.99 ? Vec3(0, 0, 1) : Vec3(0, 1, 0);
+    const glm::dmat4 view = glm::lookAt(towards_sun * (2 * radius), Vec3(0), up);
+    return glm::ortho(-radius, radius, -radius, radius, 0.5 * radius, 3.5 * radius) * view;
+  }
+
+  // Depth of the nearest opaque surface, and the glazing in front of it, from the sun.
+  void draw_sun_maps(const glm::mat4& sun_vp) {
+    if (!sun_depth) {
+      const int n = kSunMapSize;
+      sun_depth = std::make_unique<gl::Texture2D>(GL_DEPTH_COMPONENT32F, n, n);
+      sun_tau = std::make_unique<gl::Texture2D>(GL_R32F, n, n);
+      sun_pane = std::make_unique<gl::Texture2D>(GL_R32F, n, n);
+      sun_opaque_fbo = std::make_unique<gl::Framebuffer>();
+      sun_opaque_fbo->attach(GL_DEPTH_ATTACHMENT, *sun_depth);
+      CA_GL(glNamedFramebufferDrawBuffer(sun_opaque_fbo->id(), GL_NONE));
+      sun_opaque_fbo->check_complete();
+      sun_glazing_fbo = std::make_unique<gl::Framebuffer>();
+      sun_glazing_fbo->attach(GL_COLOR_ATTACHMENT0, *sun_tau);
+      sun_glazing_fbo->attach(GL_COLOR_ATTACHMENT1, *sun_pane);
+      sun_glazing_fbo->attach(GL_DEPTH_ATTACHMENT, *sun_depth);
+      const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+      CA_GL(glNamedFramebufferDrawBuffers(sun_glazing_fbo->id(), 2, buffers));
+      sun_glazing_fbo->check_complete();
+    }
+    positions.bind_storage(0);
+    triangles.bind_storage(1);
+    two_sided.bind_storage(4);
+    evaluator.patch_surface().bind_storage(5);
+    CA_GL(glProgramUniformMatrix4fv(sun_program.id(), sun_program.uniform("sun_vp"), 1, GL_FALSE,
+                                    &sun_vp[0][0]));
+    sun_program.use();
+    CA_GL(glBindVertexArray(empty_vao.id()));
+    CA_GL(glViewport(0, 0, kSunMapSize, kSunMapSize));
+    CA_GL(glDisable(GL_CULL_FACE));
+    CA_GL(glEnable(GL_DEPTH_TEST));
+    // Opaque: depth only.
+    const float far_depth = 1, one[4] = {1, 1, 1, 1};
+    CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, sun_opaque_fbo->id()));
+    CA_GL(glClearNamedFramebufferfv(sun_opaque_fbo->id(), GL_DEPTH, 0, &far_depth));
+    CA_GL(glDepthFunc(GL_LESS));
+    CA_GL(glDepthMask(GL_TRUE));
+    CA_GL(glProgramUniform1i(sun_program.id(), sun_program.uniform("glazing_pass"), 0));
+    CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * patches)));
+    // Glazing in front of it: τ multiplied, the nearest depth kept.
+    CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, sun_glazing_fbo->id()));
+    CA_GL(glClearNamedFramebufferfv(sun_glazing_fbo->id(), GL_COLOR, 0, one));
+    CA_GL(glClearNamedFramebufferfv(sun_glazing_fbo->id(), GL_COLOR, 1, one));
+    CA_GL(glDepthMask(GL_FALSE));
+    CA_GL(glEnable(GL_BLEND));
+    CA_GL(glBlendEquationi(0, GL_FUNC_ADD));
+    CA_GL(glBlendFunci(0, GL_DST_COLOR, GL_ZERO));
+    CA_GL(glBlendEquationi(1, GL_MIN));
+    CA_GL(glProgramUniform1i(sun_program.id(), sun_program.uniform("glazing_pass"), 1));
+    CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * patches)));
+    CA_GL(glDisable(GL_BLEND));
+    CA_GL(glDepthMask(GL_TRUE));
+    CA_GL(glDisable(GL_DEPTH_TEST));
   }
 
   void smooth_corners() {
@@ -283,6 +434,9 @@ struct Renderer::Impl {
                             static_cast<GLsizei>(n * 4), id.data()));
     const std::vector<Rgb> irradiance =
         with_light ? evaluator.patch_irradiance() : std::vector<Rgb>();
+    // The luminance of each patch without the direct sun: a pixel far above it is in the sun.
+    std::vector<float> d(4 * std::size_t{patches});
+    if (patches > 0) evaluator.patch_display().download(0, d.size() * 4, d.data());
     std::vector<ViewSample> out;
     for (int y = 0; y < target_height; y += step)
       for (int x = 0; x < target_width; x += step) {
@@ -292,7 +446,10 @@ struct Renderer::Impl {
         ViewSample s;
         s.radiance = Rgb(v[0], v[1], v[2]);
         const bool patch = id[i] < patches;
-        s.surface = patch && !glazing[id[i]];
+        // Glazing and sunlit spots do not anchor the display's white (viewer/display_model.h).
+        const double ambient =
+            patch ? Rgb(d[4 * id[i]], d[4 * id[i] + 1], d[4 * id[i] + 2]).luminance() / kPi : 0.0;
+        s.surface = patch && !glazing[id[i]] && !(s.radiance.luminance() > 1.5 * ambient + 1e-3);
         if (patch && id[i] < irradiance.size()) s.light = irradiance[id[i]];
         out.push_back(s);
       }
@@ -399,7 +556,11 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
       throw InputError("--false-range: needs 0 < LO < HI");
   }
 
-  // Pass 1: radiance and patch ids.
+  // The sun's maps, then pass 1: radiance (display values plus the sun per pixel) and ids.
+  const DisplaySun sun = m.evaluator.display_sun();
+  const bool sun_on = sun.normal_lx.max_component() > 0 && m.patches > 0;
+  const glm::mat4 sun_vp(m.sun_view_projection(glm::normalize(sun.direction)));
+  if (sun_on) m.draw_sun_maps(sun_vp);
   m.ensure_targets(width, height);
   const gl::Framebuffer& scene = *m.scene_fbo;
   CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene.id()));
@@ -423,6 +584,27 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   (smooth ? m.corners : m.evaluator.patch_display()).bind_storage(2);
   m.layout_positions.bind_storage(3);
   m.two_sided.bind_storage(4);
+  m.evaluator.patch_surface().bind_storage(5);
+  m.normals.bind_storage(6);
+  const gl::Program& pp = m.patch_program;
+  CA_GL(glProgramUniform1i(pp.id(), pp.uniform("sun_on"), sun_on ? 1 : 0));
+  if (sun_on) {
+    const glm::vec3 dir(glm::normalize(sun.direction)),
+        lx(sun.normal_lx.r, sun.normal_lx.g, sun.normal_lx.b);
+    CA_GL(glProgramUniform3fv(pp.id(), pp.uniform("sun_direction"), 1, &dir[0]));
+    CA_GL(glProgramUniform3fv(pp.id(), pp.uniform("sun_lx"), 1, &lx[0]));
+    CA_GL(glProgramUniformMatrix4fv(pp.id(), pp.uniform("sun_vp"), 1, GL_FALSE, &sun_vp[0][0]));
+    CA_GL(glProgramUniform1f(pp.id(), pp.uniform("sun_texel"),
+                             static_cast<float>(2 * m.radius / Impl::kSunMapSize)));
+    CA_GL(glProgramUniform1f(pp.id(), pp.uniform("sun_depth_per_metre"),
+                             static_cast<float>(1.0 / (3 * m.radius))));
+    CA_GL(glBindTextureUnit(1, m.sun_depth->id()));
+    CA_GL(glBindTextureUnit(2, m.sun_tau->id()));
+    CA_GL(glBindTextureUnit(3, m.sun_pane->id()));
+    CA_GL(glProgramUniform1i(pp.id(), pp.uniform("sun_depth"), 1));
+    CA_GL(glProgramUniform1i(pp.id(), pp.uniform("sun_tau"), 2));
+    CA_GL(glProgramUniform1i(pp.id(), pp.uniform("sun_pane"), 3));
+  }
   CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("use_layout"),
                            m.use_layout ? 1 : 0));
   const glm::mat4 vp(camera.view_projection(double(width) / height));

@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <glm/gtc/matrix_transform.hpp>
 #include <map>
 #include <numeric>
 #include <unordered_map>
-
-#include <glm/gtc/matrix_transform.hpp>
 
 #include "common/error.h"
 
@@ -15,13 +14,14 @@ namespace ca {
 
 namespace {
 
-constexpr double kFloorNormalZ = 0.95;    // cos 18°
-constexpr double kMinFloorArea = 1.0;     // m²; sills and shelves are not rooms
-constexpr double kRevealReach = 0.6;      // m: reveals within a wall's thickness
-constexpr double kInset = 0.05;           // m: a wall's centroid moved into the room
+constexpr double kFloorNormalZ = 0.95;  // cos 18°
+constexpr double kMinFloorArea = 1.0;   // m²; sills and shelves are not rooms
+constexpr double kRevealReach = 0.6;    // m: reveals within a wall's thickness
+constexpr double kInset = 0.05;         // m: a wall's centroid moved into the room
 
 bool is_floor_patch(const Model& m, std::uint32_t p) {
-  return m.patch_normal[p].z > kFloorNormalZ && m.materials[m.patch_material[p]].kind == MaterialKind::Diffuse;
+  return m.patch_normal[p].z > kFloorNormalZ &&
+         m.materials[m.patch_material[p]].kind == MaterialKind::Diffuse;
 }
 
 struct UnionFind {
@@ -58,8 +58,9 @@ struct PlanRegion {
       return 1e300;
     double best = 1e300;
     for (const auto& t : triangles) {
-      const double d0 = cross(t[1] - t[0], p - t[0]), d1 = cross(t[2] - t[1], p - t[1]), d2 = cross(t[0] - t[2], p - t[2]);
-      const bool neg = d0 < 0 || d1 < 0 || d2 < 0, pos = d0 > 0 || d1 > 0 || d2 > 0;
+      const double d0 = cross(t[1] - t[0], p - t[0]), d1 = cross(t[2] - t[1], p - t[1]),
+                   d2 = cross(t[0] - t[2], p - t[2]);
+      const bool neg = d0 < 0 || d1 < 0 || d2<0, pos = d0> 0 || d1 > 0 || d2 > 0;
       if (!(neg && pos)) return 0;
       best = std::min({best, segment_distance(p, t[0], t[1]), segment_distance(p, t[1], t[2]),
                        segment_distance(p, t[2], t[0])});
@@ -106,7 +107,8 @@ std::vector<Room> find_rooms(const Model& m, const SeenFrom& seen_from) {
     if (!is_floor_patch(m, p)) continue;
     for (std::uint32_t v : m.patch_vertices[p]) {
       const auto [it, fresh] = floor_at_vertex.emplace(v, p);
-      if (!fresh && std::abs(m.patch_centroid[it->second].z - m.patch_centroid[p].z) < 0.02) sets.join(p, it->second);
+      if (!fresh && std::abs(m.patch_centroid[it->second].z - m.patch_centroid[p].z) < 0.02)
+        sets.join(p, it->second);
     }
   }
   std::map<std::uint32_t, std::vector<std::uint32_t>> floors;
@@ -123,8 +125,10 @@ std::vector<Room> find_rooms(const Model& m, const SeenFrom& seen_from) {
     Vec3 centre(0);
     for (std::uint32_t p : members) {
       const auto& tri = m.patch_vertices[p];
-      region.triangles.push_back({plan(m.vertices[tri[0]]), plan(m.vertices[tri[1]]), plan(m.vertices[tri[2]])});
-      for (const auto& v : region.triangles.back()) region.lo = glm::min(region.lo, v), region.hi = glm::max(region.hi, v);
+      region.triangles.push_back(
+          {plan(m.vertices[tri[0]]), plan(m.vertices[tri[1]]), plan(m.vertices[tri[2]])});
+      for (const auto& v : region.triangles.back())
+        region.lo = glm::min(region.lo, v), region.hi = glm::max(region.hi, v);
       area += m.patch_area[p];
       z_sum += m.patch_area[p] * m.patch_centroid[p].z;
       centre += m.patch_area[p] * m.patch_centroid[p];
@@ -174,12 +178,14 @@ std::vector<Room> find_rooms(const Model& m, const SeenFrom& seen_from) {
     // In the wall's thickness: glazing, and the reveals, sills and soffits that see the
     // inside (the wall's outer face sees only the outside).
     const std::vector<std::uint32_t> inside = room.patches;
-    const std::vector<std::vector<std::uint32_t>> seen = seen_from ? seen_from(near) : std::vector<std::vector<std::uint32_t>>(near.size());
+    const std::vector<std::vector<std::uint32_t>> seen =
+        seen_from ? seen_from(near) : std::vector<std::vector<std::uint32_t>>(near.size());
     for (std::size_t k = 0; k < near.size(); ++k) {
       const bool sees_inside = std::any_of(seen[k].begin(), seen[k].end(), [&](std::uint32_t q) {
         return std::binary_search(inside.begin(), inside.end(), q);
       });
-      if (sees_inside || m.materials[m.patch_material[near[k]]].kind == MaterialKind::Glazing) room.patches.push_back(near[k]);
+      if (sees_inside || m.materials[m.patch_material[near[k]]].kind == MaterialKind::Glazing)
+        room.patches.push_back(near[k]);
     }
     std::sort(room.patches.begin(), room.patches.end());
     rooms.push_back(std::move(room));
@@ -191,8 +197,8 @@ std::vector<Room> find_rooms(const Model& m, const SeenFrom& seen_from) {
   });
   for (std::size_t i = 0; i < rooms.size(); ++i) {
     Room& r = rooms[i];
-    const std::uint32_t floor_patch = *std::find_if(r.patches.begin(), r.patches.end(),
-                                                    [&](std::uint32_t p) { return is_floor_patch(m, p); });
+    const std::uint32_t floor_patch = *std::find_if(
+        r.patches.begin(), r.patches.end(), [&](std::uint32_t p) { return is_floor_patch(m, p); });
     char text[200];
     std::snprintf(text, sizeof text, "room %zu (floor: %s, %.1f m²)", i + 1,
                   m.materials[m.patch_material[floor_patch]].name.c_str(), r.floor_area_m2);
@@ -226,7 +232,8 @@ glm::dmat3 rotation_about(const Vec3& a, double t) {
 bool boxes_overlap_across(const Plane& a, const Plane& b) {
   // Bounds compared in the two directions across the common normal.
   const Vec3 n = a.normal;
-  const Vec3 u = glm::normalize(std::abs(n.z) < 0.9 ? glm::cross(n, Vec3(0, 0, 1)) : glm::cross(n, Vec3(1, 0, 0)));
+  const Vec3 u = glm::normalize(std::abs(n.z) < 0.9 ? glm::cross(n, Vec3(0, 0, 1))
+                                                    : glm::cross(n, Vec3(1, 0, 0)));
   const Vec3 v = glm::cross(n, u);
   auto range = [](const Plane& p, const Vec3& dir) {
     double lo = 1e300, hi = -1e300;
@@ -256,7 +263,9 @@ UnfoldedRoom unfold_room(const Model& m, const Room& room) {
     const Vec3 n = m.patch_normal[p];
     const double d = glm::dot(n, m.patch_centroid[p]);
     std::size_t k = 0;
-    while (k < planes.size() && !(glm::dot(planes[k].normal, n) > kSameNormal && std::abs(planes[k].offset - d) < 0.01)) ++k;
+    while (k < planes.size() &&
+           !(glm::dot(planes[k].normal, n) > kSameNormal && std::abs(planes[k].offset - d) < 0.01))
+      ++k;
     if (k == planes.size()) {
       planes.emplace_back();
       planes.back().normal = n;
@@ -266,7 +275,8 @@ UnfoldedRoom unfold_room(const Model& m, const Room& room) {
     plane.patches.push_back(p);
     plane.area += m.patch_area[p];
     plane.glazing = plane.glazing && m.materials[m.patch_material[p]].kind == MaterialKind::Glazing;
-    for (std::uint32_t v : m.patch_vertices[p]) plane.lo = glm::min(plane.lo, m.vertices[v]), plane.hi = glm::max(plane.hi, m.vertices[v]);
+    for (std::uint32_t v : m.patch_vertices[p])
+      plane.lo = glm::min(plane.lo, m.vertices[v]), plane.hi = glm::max(plane.hi, m.vertices[v]);
     plane_of[p] = k;
   }
   // Adjacency through shared corners (by index, and by position for unwelded meshes).
@@ -274,19 +284,23 @@ UnfoldedRoom unfold_room(const Model& m, const Room& room) {
   for (std::uint32_t p : room.patches)
     for (std::uint32_t v : m.patch_vertices[p]) {
       const Vec3& x = m.vertices[v];
-      auto& list = at_corner[{std::llround(x.x * 1e3), std::llround(x.y * 1e3), std::llround(x.z * 1e3)}];
-      if (std::find(list.begin(), list.end(), plane_of[p]) == list.end()) list.push_back(plane_of[p]);
+      auto& list =
+          at_corner[{std::llround(x.x * 1e3), std::llround(x.y * 1e3), std::llround(x.z * 1e3)}];
+      if (std::find(list.begin(), list.end(), plane_of[p]) == list.end())
+        list.push_back(plane_of[p]);
     }
   std::vector<std::vector<std::size_t>> adjacent(planes.size());
   for (const auto& [key, list] : at_corner)
     for (std::size_t a : list)
       for (std::size_t b : list)
-        if (a != b && std::find(adjacent[a].begin(), adjacent[a].end(), b) == adjacent[a].end()) adjacent[a].push_back(b);
+        if (a != b && std::find(adjacent[a].begin(), adjacent[a].end(), b) == adjacent[a].end())
+          adjacent[a].push_back(b);
 
   // The root: the largest upward plane at the floor.
   std::size_t root = planes.size();
   for (std::size_t k = 0; k < planes.size(); ++k)
-    if (planes[k].normal.z > kFloorNormalZ && std::abs(planes[k].offset / planes[k].normal.z - room.floor_z) < 0.05 &&
+    if (planes[k].normal.z > kFloorNormalZ &&
+        std::abs(planes[k].offset / planes[k].normal.z - room.floor_z) < 0.05 &&
         (root == planes.size() || planes[k].area > planes[root].area))
       root = k;
   CA_CHECK(root < planes.size());
@@ -301,8 +315,12 @@ UnfoldedRoom unfold_room(const Model& m, const Room& room) {
       const Plane& t = planes[q];
       // Glazing may face either way (outwards, like a window's outer pane).
       const double facing = glm::dot(t.normal, child.normal);
-      if (q == c || t.depth < 0 || !(facing > kSameNormal || (child.glazing && facing < -kSameNormal))) continue;
-      if (std::abs(glm::dot(t.normal, child.normal) * child.offset - t.offset) > 1.0 || !boxes_overlap_across(t, child)) continue;
+      if (q == c || t.depth < 0 ||
+          !(facing > kSameNormal || (child.glazing && facing < -kSameNormal)))
+        continue;
+      if (std::abs(glm::dot(t.normal, child.normal) * child.offset - t.offset) > 1.0 ||
+          !boxes_overlap_across(t, child))
+        continue;
       if (best == planes.size() || t.depth < planes[best].depth) best = q;
     }
     if (best < planes.size()) {
@@ -328,7 +346,8 @@ UnfoldedRoom unfold_room(const Model& m, const Room& room) {
     const double angle = std::acos(std::clamp(glm::dot(child.normal, t.normal), -1.0, 1.0));
     // A point on both planes: α·n_c + β·n_t.
     const double g = glm::dot(child.normal, t.normal), det = 1 - g * g;
-    const Vec3 on_line = ((child.offset - g * t.offset) / det) * child.normal + ((t.offset - g * child.offset) / det) * t.normal;
+    const Vec3 on_line = ((child.offset - g * t.offset) / det) * child.normal +
+                         ((t.offset - g * child.offset) / det) * t.normal;
     const glm::dmat3 fold = rotation_about(axis, angle);
     child.rotation = t.rotation * fold;
     child.shift = t.rotation * (on_line - fold * on_line) + t.shift;
@@ -340,7 +359,8 @@ UnfoldedRoom unfold_room(const Model& m, const Room& room) {
     std::vector<std::size_t> next;
     for (std::size_t f : frontier)
       for (std::size_t a : adjacent[f])
-        if (planes[a].depth < 0 && std::find(next.begin(), next.end(), a) == next.end()) next.push_back(a);
+        if (planes[a].depth < 0 && std::find(next.begin(), next.end(), a) == next.end())
+          next.push_back(a);
     std::sort(next.begin(), next.end(), [&](std::size_t a, std::size_t b) {
       return planes[a].area != planes[b].area ? planes[a].area > planes[b].area : a < b;
     });

@@ -28,15 +28,16 @@
 namespace ca {
 
 struct Room {
-  std::string name;                    // "room 1 (floor: oak, 20.0 m²)"
-  double floor_z = 0, height = 0;      // m
+  std::string name;                // "room 1 (floor: oak, 20.0 m²)"
+  double floor_z = 0, height = 0;  // m
   double floor_area_m2 = 0;
   Vec3 centre;                         // of the floor, at mid height
   std::vector<std::uint32_t> patches;  // ascending
 };
 
 // For each of `receivers` (patch ids, ascending), the patches it sees.
-using SeenFrom = std::function<std::vector<std::vector<std::uint32_t>>(const std::vector<std::uint32_t>& receivers)>;
+using SeenFrom = std::function<std::vector<std::vector<std::uint32_t>>(
+    const std::vector<std::uint32_t>& receivers)>;
 
 // From the file's transport rows; empty function when the file has none.
 SeenFrom seen_from_transport(const ModelFile& file);
@@ -48,8 +49,8 @@ struct UnfoldedRoom {
   // Per patch of the model, its three corners in the layout (world units; z the floor's
   // height plus the depth offset). Patches outside the room have all corners at one point.
   std::vector<std::array<Vec3, 3>> corners;
-  std::vector<bool> shown;          // per patch
-  Vec3 lo, hi;                      // bounds of the shown corners
+  std::vector<bool> shown;                     // per patch
+  Vec3 lo, hi;                                 // bounds of the shown corners
   std::size_t planes = 0, planes_dropped = 0;  // dropped: attached to nothing
 };
 

@@ -25,10 +25,14 @@ struct ScriptHost {
 class ScriptRunner {
  public:
   // Reads the whole script; InputError if it cannot be read.
-  ScriptRunner(const std::string& path, ViewerSession& session, ScriptHost& host, std::ostream& out);
+  ScriptRunner(const std::string& path, ViewerSession& session, ScriptHost& host,
+               std::ostream& out);
   // Runs the next command; false once the script is done (or after "quit").
   bool step();
-  void run_all() { while (step()) {} }
+  void run_all() {
+    while (step()) {
+    }
+  }
   bool done() const { return next_ >= lines_.size() || quit_; }
   bool quit_requested() const { return quit_; }
 

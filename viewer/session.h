@@ -28,12 +28,11 @@ namespace ca {
 
 enum class CameraMode { Orbit, Walk };
 
-
 struct ViewState {
   ViewKind kind = ViewKind::Perspective;
-  bool unfolded = false;      // the unfolded interior elevation of `room`
+  bool unfolded = false;  // the unfolded interior elevation of `room`
   std::size_t room = 0;
-  Camera camera;              // perspective (orbit/walk); the others follow from the model
+  Camera camera;  // perspective (orbit/walk); the others follow from the model
   CameraMode mode = CameraMode::Orbit;
   RenderSettings render;
 };
@@ -42,9 +41,9 @@ struct ViewState {
 struct Readout {
   std::uint32_t patch = RenderInfo::kNoPatch;
   std::uint32_t material = 0;
-  double luminance_cdm2 = 0;   // of the patch's radiosity
-  double illuminance_lx = 0;   // on the patch
-  Rgb radiosity;               // lm/m² per channel (glazing: the light it lets through)
+  double luminance_cdm2 = 0;  // of the patch's radiosity
+  double illuminance_lx = 0;  // on the patch
+  Rgb radiosity;              // lm/m² per channel (glazing: the light it lets through)
 };
 
 class ViewerSession {
@@ -96,9 +95,9 @@ class ViewerSession {
   // ---- The view ----
   ViewState& view() { return view_; }
   const ViewState& view() const { return view_; }
-  void set_view(ViewKind kind);                 // the model's camera for that view
-  void set_unfolded(std::size_t room);          // InputError if no such room
-  const std::vector<Room>& rooms();             // found on first use
+  void set_view(ViewKind kind);         // the model's camera for that view
+  void set_unfolded(std::size_t room);  // InputError if no such room
+  const std::vector<Room>& rooms();     // found on first use
   void frame_all();
   void orbit(double yaw_deg, double pitch_deg);  // about the target
   void look(double yaw_deg, double pitch_deg);   // about the eye (walk)
@@ -125,8 +124,9 @@ class ViewerSession {
   Evaluation evaluation();
   // A colour card of room `room` (0-based; empty: the whole model) with the view drawn last
   // (width × height) as its picture and its exposure for the lit swatches.
-  CardOutput colour_card(const std::string& pdf, const std::string& png, std::optional<std::size_t> room,
-                         int width, int height, const CardOutputOptions& options = {});
+  CardOutput colour_card(const std::string& pdf, const std::string& png,
+                         std::optional<std::size_t> room, int width, int height,
+                         const CardOutputOptions& options = {});
   // The compensated projector image of the current design from `calibration`'s pose (the
   // view of a calibration is kept for the next call).
   ProjectorFrame projector_frame(const std::string& calibration, const std::string& surface,

@@ -30,11 +30,13 @@ ExposureSetting ExposureSetting::parse(const std::string& text) {
 double exposure_scale_of_ev(double ev) { return 1.0 / (1.2 * std::exp2(ev)); }
 double ev_of_exposure_scale(double k) { return std::log2(1.0 / (1.2 * k)); }
 
-double weighted_quantile(const std::vector<double>& values, const std::vector<double>& weights, double q) {
+double weighted_quantile(const std::vector<double>& values, const std::vector<double>& weights,
+                         double q) {
   CA_CHECK_EQ(values.size(), weights.size());
   std::vector<std::size_t> order(values.size());
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
   const double total = std::accumulate(weights.begin(), weights.end(), 0.0);
   if (!(total > 0)) return 0;
   double sum = 0;
@@ -48,7 +50,8 @@ double weighted_quantile(const std::vector<double>& values, const std::vector<do
 double choose_ev(const ExposureSetting& setting, const std::vector<double>& luminance,
                  const std::vector<double>& area) {
   if (setting.mode == ExposureMode::Manual) return setting.ev;
-  const double q = weighted_quantile(luminance, area, setting.mode == ExposureMode::AutoMedian ? 0.5 : 0.95);
+  const double q =
+      weighted_quantile(luminance, area, setting.mode == ExposureMode::AutoMedian ? 0.5 : 0.95);
   if (!(q > 0)) return 0;
   const double k = setting.mode == ExposureMode::AutoMedian ? 0.18 / q : 1.0 / q;
   return ev_of_exposure_scale(k);
@@ -63,7 +66,8 @@ Rgb tone_map(const Rgb& radiance, double k) {
 }
 
 Rgb false_colour(double value, double lo, double hi) {
-  const double t = value > 0 ? std::clamp(std::log10(value / lo) / std::log10(hi / lo), 0.0, 1.0) : 0.0;
+  const double t =
+      value > 0 ? std::clamp(std::log10(value / lo) / std::log10(hi / lo), 0.0, 1.0) : 0.0;
   // Five stops, evenly spaced: blue, cyan, green, yellow, red.
   static const Rgb stops[5] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
   const double x = t * 4;
@@ -72,7 +76,8 @@ Rgb false_colour(double value, double lo, double hi) {
   return stops[i] * (1 - f) + stops[i + 1] * f;
 }
 
-void false_colour_range(const std::vector<double>& values, const std::vector<double>& area, double* lo, double* hi) {
+void false_colour_range(const std::vector<double>& values, const std::vector<double>& area,
+                        double* lo, double* hi) {
   std::vector<double> v, w;
   for (std::size_t i = 0; i < values.size(); ++i)
     if (values[i] > 0) {

@@ -32,7 +32,8 @@ double exposure_scale_of_ev(double ev);  // k
 double ev_of_exposure_scale(double k);
 
 // Area-weighted quantile q (0..1) of `values`; 0 if the weights sum to 0.
-double weighted_quantile(const std::vector<double>& values, const std::vector<double>& weights, double q);
+double weighted_quantile(const std::vector<double>& values, const std::vector<double>& weights,
+                         double q);
 
 // The EV for the patches' luminances (cd/m²) and areas.
 double choose_ev(const ExposureSetting& setting, const std::vector<double>& luminance,

@@ -148,6 +148,7 @@ TEST(HdrOutput, IsTheRadianceOfThePatchesInCandelaPerSquareMetre) {
   test::gl_context();
   ScreenshotRequest r = back_wall_view(test::window_room_model().string());
   r.render.shading = Shading::Flat;  // a pixel is then exactly its patch's radiance
+  r.eval.no_sun = true;  // the sun is drawn per pixel (tests/viewer/screenshot_test.cpp)
   const std::filesystem::path dir = std::filesystem::path(CA_BINARY_DIR) / "test-output";
   std::filesystem::create_directories(dir);
   r.hdr = (dir / "perceived-view.hdr").string();

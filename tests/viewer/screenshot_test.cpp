@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 
@@ -23,6 +24,7 @@ struct Drawn {
   Camera camera;
   Image image;
   RenderInfo info;
+  std::vector<float> radiance;  // cd/m² rgb per pixel, before the display model
 };
 
 Drawn draw_room() {
@@ -51,6 +53,7 @@ Drawn draw_room() {
   RenderSettings settings;
   settings.shading = Shading::Flat;  // a pixel is then exactly its patch's colour
   d.image = renderer.render(d.camera, kWidth, kHeight, settings, &d.info);
+  d.radiance = renderer.read_radiance();
   return d;
 }
 
@@ -101,6 +104,9 @@ TEST(Screenshot, PixelsShowTheirPatchesInTheDisplayModel) {
     if (!px) continue;
     if (d.tables.materials[d.tables.patch_material[p]].kind == MaterialKind::Glazing)
       continue;  // below
+    // Where the sun can reach, the renderer draws it per pixel (below); elsewhere the pixel is
+    // the patch's radiosity.
+    if (glm::dot(d.tables.patch_normal[p], kSun) > 0) continue;
     const Rgb want = d.info.display.display(d.eval.patch_radiosity[p] / kPi);
     const std::uint8_t* got = d.image.pixel(px->x, px->y);
     for (int c = 0; c < 3; ++c)
@@ -134,6 +140,11 @@ TEST(Screenshot, GlazingShowsTheDaylightItLetsThrough) {
   EXPECT_GT(checked, 5);
 }
 
+double luminance_at(const Drawn& d, int x, int y) {
+  const float* c = &d.radiance[3 * (std::size_t(y) * kWidth + x)];
+  return Rgb(c[0], c[1], c[2]).luminance();
+}
+
 TEST(Screenshot, SunPatchOnTheFloorIsWhereTheSunDirectionSays) {
   const Drawn& d = room();
   const std::uint32_t floor = material(d.tables, "floor");
@@ -143,9 +154,7 @@ TEST(Screenshot, SunPatchOnTheFloorIsWhereTheSunDirectionSays) {
     if (d.tables.patch_material[p] != floor) continue;
     const auto px = visible_pixel(d, p);
     if (!px) continue;
-    const double y = Rgb(d.image.pixel(px->x, px->y)[0], d.image.pixel(px->x, px->y)[1],
-                         d.image.pixel(px->x, px->y)[2])
-                         .luminance();
+    const double y = luminance_at(d, px->x, px->y);
     if (sun_through_window(d.tables, d.tables.patch_centroid[p])) {
       lit_sum += y;
       ++lit;
@@ -157,6 +166,87 @@ TEST(Screenshot, SunPatchOnTheFloorIsWhereTheSunDirectionSays) {
   ASSERT_GT(lit, 5);
   ASSERT_GT(shade, 5);
   EXPECT_GT(lit_sum / lit, 2.0 * (shade_sum / shade));
+}
+
+// The same through the whole opening: the ray also passes the reveals' inner end (the
+// jamb's other plane of constant y) inside the window's extent, so the reveals' shadows count.
+struct Opening {
+  Vec3 lo{1e300}, hi{-1e300};  // the glazing's extent
+  double inner_y = 0;          // the reveals' other end
+  explicit Opening(const Model& m) {
+    Vec3 jlo(1e300), jhi(-1e300);
+    for (std::size_t i = 0; i < m.patch_count(); ++i)
+      for (std::uint32_t v : m.patch_vertices[i]) {
+        if (m.materials[m.patch_material[i]].kind == MaterialKind::Glazing) {
+          lo = glm::min(lo, m.vertices[v]);
+          hi = glm::max(hi, m.vertices[v]);
+        }
+        if (m.materials[m.patch_material[i]].name == "jamb") {
+          jlo = glm::min(jlo, m.vertices[v]);
+          jhi = glm::max(jhi, m.vertices[v]);
+        }
+      }
+    inner_y = std::abs(jlo.y - lo.y) > std::abs(jhi.y - lo.y) ? jlo.y : jhi.y;
+  }
+  bool sun_through(const Vec3& p) const {
+    for (double plane : {lo.y, inner_y}) {
+      const double t = (plane - p.y) / kSun.y;
+      const Vec3 q = p + kSun * t;
+      if (!(t > 0 && q.x > lo.x && q.x < hi.x && q.z > lo.z && q.z < hi.z)) return false;
+    }
+    return true;
+  }
+};
+
+TEST(Screenshot, SunPatchEdgesAreSharpAndCarryTheSunsLight) {
+  // Points of the floor on a 2 cm grid whose neighbours 3 cm away in x and y are on the same
+  // side of the sun patch's geometric edge (through the pane and past the reveals): drawn lit or
+  // shaded as the geometry says, much closer to the edge than a 0.25 m patch (the patch-level sun
+  // smears over whole patches). The lit side carries ρ·E_sun·cos·τ/π more than the shaded side.
+  const Drawn& d = room();
+  const Model& m = d.tables;
+  const std::uint32_t floor = material(m, "floor");
+  const Opening opening(m);  // the window and its reveals: their shadows count
+  double z = 0;
+  for (std::uint32_t p = 0; p < m.patch_count(); ++p)
+    if (m.patch_material[p] == floor) z = m.patch_centroid[p].z;
+  std::vector<double> lit, shade;
+  int near_edge = 0;
+  for (double x = 0.02; x < 5; x += 0.02)
+    for (double y = -4; y < 0; y += 0.02) {
+      const Vec3 q(x, y, z + 1e-3);
+      const bool l = opening.sun_through(q);
+      bool clear = true;
+      for (const Vec3& o :
+           {Vec3(0.03, 0, 0), Vec3(-0.03, 0, 0), Vec3(0, 0.03, 0), Vec3(0, -0.03, 0)})
+        clear &= opening.sun_through(q + o) == l;
+      if (!clear) continue;
+      const auto px = d.camera.project(q, kWidth, kHeight);
+      if (!px || px->x < 0 || px->y < 0 || px->x >= kWidth || px->y >= kHeight) continue;
+      const int ix = static_cast<int>(px->x), iy = static_cast<int>(px->y);
+      const std::uint32_t id = d.info.patch_ids[std::size_t(iy) * kWidth + ix];
+      if (id == RenderInfo::kNoPatch || m.patch_material[id] != floor) continue;
+      bool edge_near = false;
+      for (const Vec3& o : {Vec3(0.1, 0, 0), Vec3(-0.1, 0, 0), Vec3(0, 0.1, 0), Vec3(0, -0.1, 0)})
+        edge_near |= opening.sun_through(q + o) != l;
+      near_edge += edge_near;
+      (l ? lit : shade).push_back(luminance_at(d, ix, iy));
+    }
+  ASSERT_GT(lit.size(), 50u);
+  ASSERT_GT(shade.size(), 50u);
+  ASSERT_GT(near_edge, 20);  // points within 3-10 cm of the edge are among them
+  std::sort(lit.begin(), lit.end());
+  std::sort(shade.begin(), shade.end());
+  // Every lit point above every shaded one but the 1 % around pixel rounding.
+  EXPECT_GT(lit[lit.size() / 100], shade[shade.size() * 99 / 100]);
+  const MaterialState materials = MaterialState::defaults(m);
+  const double rho = materials.reflectance[floor].luminance();
+  double tau = 1;
+  for (std::uint32_t k = 0; k < m.materials.size(); ++k)
+    if (m.materials[k].kind == MaterialKind::Glazing) tau = materials.transmittance[k];
+  const double sun =
+      d.light.sun_normal_lx * d.light.sun_tint.luminance() * kSun.z * tau * rho / kPi;
+  EXPECT_NEAR(lit[lit.size() / 2] - shade[shade.size() / 2], sun, 0.25 * sun);
 }
 
 TEST(Screenshot, JambIsTintedRed) {
