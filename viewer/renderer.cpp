@@ -339,6 +339,19 @@ struct Renderer::Impl {
     return glm::ortho(-radius, radius, -radius, radius, 0.5 * radius, 3.5 * radius) * view;
   }
 
+  // The maps are redrawn only when the sun moves or a pane's transmittance changes.
+  Vec3 maps_sun{0, 0, 0};
+  std::vector<float> maps_tau;
+  void update_sun_maps(const Vec3& direction, const glm::mat4& sun_vp) {
+    std::vector<float> surface(4 * std::size_t{patches}), tau(patches);
+    if (patches > 0) evaluator.patch_surface().download(0, surface.size() * 4, surface.data());
+    for (std::size_t p = 0; p < patches; ++p) tau[p] = surface[4 * p + 3];
+    if (sun_depth && direction == maps_sun && tau == maps_tau) return;
+    draw_sun_maps(sun_vp);
+    maps_sun = direction;
+    maps_tau = std::move(tau);
+  }
+
   // Depth of the nearest opaque surface, and the glazing in front of it, from the sun.
   void draw_sun_maps(const glm::mat4& sun_vp) {
     if (!sun_depth) {
@@ -560,7 +573,7 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   const DisplaySun sun = m.evaluator.display_sun();
   const bool sun_on = sun.normal_lx.max_component() > 0 && m.patches > 0;
   const glm::mat4 sun_vp(m.sun_view_projection(glm::normalize(sun.direction)));
-  if (sun_on) m.draw_sun_maps(sun_vp);
+  if (sun_on) m.update_sun_maps(sun.direction, sun_vp);
   m.ensure_targets(width, height);
   const gl::Framebuffer& scene = *m.scene_fbo;
   CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene.id()));
