@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/parallel.h"
+
 namespace ca {
 
 CpuDisplay::CpuDisplay(const Model& model)
@@ -20,17 +22,20 @@ void CpuDisplay::update(const MaterialState& materials, const LightState& light)
   const std::vector<Rgb> mono = monomial_values(model_, materials);
   const std::vector<float> surface = patch_surface_values(model_, materials);
   std::vector<float> values(4 * model_.patch_count());
-  for (std::size_t p = 0; p < model_.patch_count(); ++p) {
-    const Rgb sun =
-        direct_sky_and_sun(model_.equations.patches, p, model_.patch_normal[p], sun_only, mono);
-    const Rgb rho(surface[4 * p], surface[4 * p + 1], surface[4 * p + 2]);
-    const Rgb b = evaluation_.patch_radiosity[p] - rho * sun + through[p];
-    values[4 * p] = static_cast<float>(b.r);
-    values[4 * p + 1] = static_cast<float>(b.g);
-    values[4 * p + 2] = static_cast<float>(b.b);
-    values[4 * p + 3] =
-        static_cast<float>(evaluation_.patch_irradiance[p].luminance() - sun.luminance());
-  }
+  parallel_for(
+      model_.patch_count(), options_.threads, 256, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t p = begin; p < end; ++p) {
+          const Rgb sun = direct_sky_and_sun(model_.equations.patches, p, model_.patch_normal[p],
+                                             sun_only, mono);
+          const Rgb rho(surface[4 * p], surface[4 * p + 1], surface[4 * p + 2]);
+          const Rgb b = evaluation_.patch_radiosity[p] - rho * sun + through[p];
+          values[4 * p] = static_cast<float>(b.r);
+          values[4 * p + 1] = static_cast<float>(b.g);
+          values[4 * p + 2] = static_cast<float>(b.b);
+          values[4 * p + 3] =
+              static_cast<float>(evaluation_.patch_irradiance[p].luminance() - sun.luminance());
+        }
+      });
   if (!values.empty()) {
     display_.upload(0, values.size() * 4, values.data());
     surface_.upload(0, surface.size() * 4, surface.data());
