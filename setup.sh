@@ -13,7 +13,7 @@ packages=(
   libimgui-dev libstb-dev
   nlohmann-json3-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  liblcms2-dev libcairo2-dev libopenexr-dev
+  liblcms2-dev libcairo2-dev
   xvfb xauth
   slurm-wlm munge
   python3
