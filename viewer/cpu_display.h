@@ -22,13 +22,17 @@ class CpuDisplay : public DisplaySource {
   void update(const MaterialState& materials, const LightState& light);
   const Evaluation& evaluation() const { return evaluation_; }
   const gl::Buffer& patch_display() const override { return display_; }
+  std::vector<Rgb> patch_irradiance() const override { return evaluation_.patch_irradiance; }
+  const gl::Buffer& patch_surface() const override { return surface_; }
+  DisplaySun display_sun() const override { return sun_; }
 
  private:
   const Model& model_;
   SkyDome dome_;
   EvaluationOptions options_;
   Evaluation evaluation_;
-  gl::Buffer display_;
+  gl::Buffer display_, surface_;
+  DisplaySun sun_;
 };
 
 }  // namespace ca
