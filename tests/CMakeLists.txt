@@ -166,3 +166,13 @@ add_test(NAME ca_eval.UnknownMaterialExitsWithMessage
   COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --material nosuch=#ffffff; echo exit=$?")
 set_tests_properties(ca_eval.UnknownMaterialExitsWithMessage PROPERTIES FIXTURES_REQUIRED eval_model
   PASS_REGULAR_EXPRESSION "no material \"nosuch\" in this file \\(materials: .*jamb.*exit=1")
+
+# A clone alone passes: nothing that builds, tests or runs refers to a path outside the repository.
+add_test(NAME repo.NoPathsOutsideTheRepository
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo_paths_test.sh ${PROJECT_SOURCE_DIR})
+# ... and the check itself catches such a path (a scratch tree with one offending test file;
+# the path is printed in two halves so that this file does not trip the check).
+add_test(NAME repo.PathCheckCatchesSharedFolder
+  COMMAND sh -c "d=${PROJECT_BINARY_DIR}/test-output/repo-paths && rm -rf $d && mkdir -p $d/tests && printf '%s%s\\n' 'load(\"..' '/shared/scenes/x.obj\");' > $d/tests/x_test.cpp && bash ${CMAKE_CURRENT_SOURCE_DIR}/repo_paths_test.sh $d; echo exit=$?")
+set_tests_properties(repo.PathCheckCatchesSharedFolder PROPERTIES PASS_REGULAR_EXPRESSION
+  "x_test.cpp:1:.*exit=1")

@@ -333,8 +333,8 @@ TEST_F(SceneTest, StrictModeRejectsDegenerateTriangles) {
 }
 
 TEST_F(SceneTest, CornellBoxLoadsWithItsEightMaterials) {
-  write("scene.json", "{\"geometry\": \"" CA_SOURCE_DIR
-                      "/../shared/scenes/cornell-box/CornellBox-Original.obj\"}");
+  write("scene.json",
+        "{\"geometry\": \"" CA_SOURCE_DIR "/examples/cornell-box/CornellBox-Original.obj\"}");
   const Scene s = load();
   ASSERT_EQ(s.materials.size(), 8u);
   const std::optional<MaterialId> light = s.find_material("light");
