@@ -9,10 +9,10 @@ packages=(
   libopenmpi-dev openmpi-bin
   libembree-dev
   libhdf5-openmpi-dev hdf5-tools
-  libglm-dev libglfw3-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri mesa-utils
+  libglm-dev libglfw3-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libimgui-dev libstb-dev
   nlohmann-json3-dev libcli11-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev
   liblcms2-dev libcairo2-dev
   xvfb xauth
   slurm-wlm munge

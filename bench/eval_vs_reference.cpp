@@ -1,7 +1,6 @@
 // bench-eval-error: the evaluation error of a precomputed file against the exact reference
 // for one choice of materials and daylight (the flags of ca-eval), with both timings.
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -10,6 +9,7 @@
 #include "common/error.h"
 #include "common/eval_request.h"
 #include "common/model_file.h"
+#include "common/tool_main.h"
 #include "precompute/reference.h"
 
 int main(int argc, char** argv) {
@@ -18,8 +18,7 @@ int main(int argc, char** argv) {
   ca::EvalRequest request;
   app.add_option("file", file, "precomputed .h5 file")->required();
   request.add_flags(app);
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return ca::tool_main("bench-eval-error", app, argc, argv, [&] {
     const ca::Model model = ca::read_model(file);
     const ca::MaterialState materials = request.material_state(model);
     const ca::LightState light = ca::make_light_state(model, request.daylight(model), materials);
@@ -42,10 +41,8 @@ int main(int argc, char** argv) {
                 e.max_relative_luminance, e.p95_relative_luminance, e.total_illuminance_relative);
     for (std::size_t s = 0; s < model.sensors.size(); ++s)
       std::printf("sensor %s: %.2f lx symbolic, %.2f lx exact\n", model.sensors[s].name.c_str(),
-                  symbolic.sensor_irradiance[s].luminance(), exact.sensor_irradiance[s].luminance());
-    return 0;
-  } catch (const ca::InputError& e) {
-    std::cerr << "bench-eval-error: " << e.what() << "\n";
-    return 1;
-  }
+                  symbolic.sensor_irradiance[s].luminance(),
+                  exact.sensor_irradiance[s].luminance());
+    return ca::kExitOk;
+  });
 }

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "common/tool_main.h"
 #include "precompute/form_factors.h"
 #include "tests/precompute/patch_grid.h"
 
@@ -73,13 +74,9 @@ int main(int argc, char** argv) {
   app.add_option("--rays", rays, "Rays per patch, one table row each")
       ->check(CLI::Range(1, 1 << 24));
   app.add_option("--seed", seed, "Sampling seed");
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return ca::tool_main("bench-form-factors", app, argc, argv, [&] {
     run(parallel_squares(cells), rays, threads, seed);
     run(perpendicular_squares(cells), rays, threads, seed);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "bench-form-factors: %s\n", e.what());
-    return 1;
-  }
-  return 0;
+    return ca::kExitOk;
+  });
 }

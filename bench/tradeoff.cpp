@@ -14,6 +14,7 @@
 
 #include "bench/tradeoff_sweep.h"
 #include "common/error.h"
+#include "common/tool_main.h"
 
 namespace {
 
@@ -75,13 +76,8 @@ int main(int argc, char** argv) {
   app.add_option("--scenes", scenes, "only these scenes (cornell-box, window-room, storey)")
       ->delimiter(',')
       ->check(CLI::IsMember({"cornell-box", "window-room", "storey"}));
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;  // --help is 0; every bad flag exits 1
-  }
-  options.gpu = !no_gpu;
-  try {
+  return ca::tool_main("bench-tradeoff", app, argc, argv, [&] {
+    options.gpu = !no_gpu;
     if (!std::filesystem::is_regular_file(options.precompute_exe))
       throw ca::InputError("--precompute: no executable at " + options.precompute_exe.string());
     std::filesystem::create_directories(options.work_dir);
@@ -111,9 +107,6 @@ int main(int argc, char** argv) {
     ca::write_tradeoff_outputs(rows, run, out);
     std::cout << "wrote " << out << "/tradeoff.md and its plots in " << run.wall_seconds / 60
               << " min\n";
-    return 0;
-  } catch (const ca::InputError& e) {
-    std::cerr << "bench-tradeoff: " << e.what() << "\n";
-    return 1;
-  }
+    return ca::kExitOk;
+  });
 }

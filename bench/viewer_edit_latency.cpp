@@ -6,13 +6,13 @@
 //
 //   bench-viewer-latency /tmp/window-room-default.h5 [--repeats 5] [--size 640x400]
 #include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <functional>
 
 #include "common/model_file.h"
+#include "common/tool_main.h"
 #include "precompute/reference.h"
 #include "viewer/cpu_display.h"
 #include "viewer/egl_context.h"
@@ -54,103 +54,121 @@ int main(int argc, char** argv) {
   app.add_option("file", file, "precomputed .h5 file")->required();
   app.add_option("--repeats", repeats, "runs per measurement (median)")->capture_default_str();
   app.add_option("--size", size, "image size WxH")->capture_default_str();
-  CLI11_PARSE(app, argc, argv);
-  int width = 0, height = 0;
-  ca::parse_size(size, &width, &height);
+  return ca::tool_main("bench-viewer-latency", app, argc, argv, [&] {
+    int width = 0, height = 0;
+    ca::parse_size(size, &width, &height);
 
-  const ca::Model model = ca::read_model(file);
-  const ca::ModelFile mf(file);
-  const ca::SkyDome dome(model.equations.sky_leaf_level);
-  ca::HeadlessContext context;
-  std::printf("device: %s\nfile: %s, %zu patches, %llu terms\n", context.renderer().c_str(), file.c_str(),
-              model.patch_count(), static_cast<unsigned long long>(model.equations.patches.terms.size()));
+    const ca::Model model = ca::read_model(file);
+    const ca::ModelFile mf(file);
+    const ca::SkyDome dome(model.equations.sky_leaf_level);
+    ca::HeadlessContext context;
+    std::printf("device: %s\nfile: %s, %zu patches, %llu terms\n", context.renderer().c_str(),
+                file.c_str(), model.patch_count(),
+                static_cast<unsigned long long>(model.equations.patches.terms.size()));
 
-  const auto t0 = Clock::now();
-  ca::GpuModel gpu_model(mf);
-  gpu_model.stream_all();
-  std::printf("stream to GPU: %.0f ms\n", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    const auto t0 = Clock::now();
+    ca::GpuModel gpu_model(mf);
+    gpu_model.stream_all();
+    std::printf("stream to GPU: %.0f ms\n",
+                std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
 
-  ca::MaterialState materials = ca::MaterialState::defaults(model);
-  ca::Daylight day;
-  day.sun_direction = glm::normalize(ca::Vec3(-0.4, -0.6, 0.55));
-  ca::GpuEvaluator gpu(gpu_model);
-  gpu.set_profiling(true);
-  gpu.set_materials(materials);
-  gpu.set_light(ca::make_light_state(model, dome, day, materials));
-  gpu.update();
-  ca::Renderer renderer(mf.tables(), gpu);
-  const ca::Camera camera = ca::make_camera(mf.tables(), ca::ViewRequest{}, double(width) / height);
-  const ca::RenderSettings settings;
-  ca::CpuDisplay cpu_display(model);
-  cpu_display.update(materials, ca::make_light_state(model, dome, day, materials));
-  ca::Renderer cpu_renderer(mf.tables(), cpu_display);
+    ca::MaterialState materials = ca::MaterialState::defaults(model);
+    ca::Daylight day;
+    day.sun_direction = glm::normalize(ca::Vec3(-0.4, -0.6, 0.55));
+    ca::GpuEvaluator gpu(gpu_model);
+    gpu.set_profiling(true);
+    gpu.set_materials(materials);
+    gpu.set_light(ca::make_light_state(model, dome, day, materials));
+    gpu.update();
+    ca::Renderer renderer(mf.tables(), gpu);
+    const ca::Camera camera =
+        ca::make_camera(mf.tables(), ca::ViewRequest{}, double(width) / height);
+    const ca::RenderSettings settings;
+    ca::CpuDisplay cpu_display(model);
+    cpu_display.update(materials, ca::make_light_state(model, dome, day, materials));
+    ca::Renderer cpu_renderer(mf.tables(), cpu_display);
 
-  const std::uint32_t jamb = [&] {
-    for (std::uint32_t m = 0; m < model.materials.size(); ++m)
-      if (model.materials[m].name == "jamb") return m;
-    return 0u;
-  }();
-  auto material_edit = [&](int r) { materials.reflectance[jamb] = ca::Rgb(0.1 + 0.05 * r, 0.5, 0.2); };
-  auto sky_edit = [&](int r) { day.sky_type = 1 + (r % 15); };
-  auto sun_move = [&](int r) {
-    const double az = (200 + 3 * r) * ca::kDegree, alt = 35 * ca::kDegree;
-    day.sun_direction = ca::Vec3(std::sin(az) * std::cos(alt), std::cos(az) * std::cos(alt), std::sin(alt));
-  };
+    const std::uint32_t jamb = [&] {
+      for (std::uint32_t m = 0; m < model.materials.size(); ++m)
+        if (model.materials[m].name == "jamb") return m;
+      return 0u;
+    }();
+    auto material_edit = [&](int r) {
+      materials.reflectance[jamb] = ca::Rgb(0.1 + 0.05 * r, 0.5, 0.2);
+    };
+    auto sky_edit = [&](int r) { day.sky_type = 1 + (r % 15); };
+    auto sun_move = [&](int r) {
+      const double az = (200 + 3 * r) * ca::kDegree, alt = 35 * ca::kDegree;
+      day.sun_direction =
+          ca::Vec3(std::sin(az) * std::cos(alt), std::cos(az) * std::cos(alt), std::sin(alt));
+    };
 
-  std::printf("\n%-14s %12s %12s %10s %10s %10s %12s %12s %12s\n", "edit", "gpu->pixels", "gpu full", "light",
-              "combine", "transport", "cpu->pixels", "cpu eval", "reference");
-  struct Edit { const char* name; std::function<void(int)> apply; bool light; };
-  const Edit edits[] = {{"material", material_edit, false}, {"sky type", sky_edit, true}, {"sun move", sun_move, true}};
-  for (const Edit& e : edits) {
-    ca::GpuEvalTimings parts;
-    const double gpu_ms = median_ms(repeats, [&](int r) {
-      e.apply(r);
-      if (e.light) gpu.set_light(ca::make_light_state(model, dome, day, materials));
-      else gpu.set_materials(materials);
-      gpu.update();
-      parts = gpu.timings();
-      renderer.render(camera, width, height, settings);
-    });
-    const double full_ms = median_ms(repeats, [&](int r) {
-      e.apply(r);
-      gpu.set_light(ca::make_light_state(model, dome, day, materials));
-      gpu.set_materials(materials);
-      gpu.update(ca::UpdateMode::Full);
-      renderer.render(camera, width, height, settings);
-    });
-    ca::LightState light = ca::make_light_state(model, dome, day, materials);
-    const double cpu_pixels_ms = median_ms(repeats, [&](int r) {
-      e.apply(r);
-      if (e.light) light = ca::make_light_state(model, dome, day, materials);
-      cpu_display.update(materials, light);
-      cpu_renderer.render(camera, width, height, settings);
-    });
-    const double cpu_ms = median_ms(repeats, [&](int r) {
-      e.apply(r);
-      if (e.light) light = ca::make_light_state(model, dome, day, materials);
-      ca::evaluate(model, materials, light);
-    });
-    const double ref_ms = median_ms(std::min(repeats, 3), [&](int r) {
-      e.apply(r);
-      if (e.light) light = ca::make_light_state(model, dome, day, materials);
-      ca::reference_solve(model, materials, light);
-    });
-    std::printf("%-14s %9.1f ms %9.1f ms %7.1f ms %7.1f ms %7.1f ms %9.1f ms %9.1f ms %9.1f ms\n", e.name, gpu_ms,
-                full_ms, parts.light_ms, parts.material_ms, parts.transport_ms, cpu_pixels_ms, cpu_ms, ref_ms);
-  }
+    std::printf("\n%-14s %12s %12s %10s %10s %10s %12s %12s %12s\n", "edit", "gpu->pixels",
+                "gpu full", "light", "combine", "transport", "cpu->pixels", "cpu eval",
+                "reference");
+    struct Edit {
+      const char* name;
+      std::function<void(int)> apply;
+      bool light;
+    };
+    const Edit edits[] = {{"material", material_edit, false},
+                          {"sky type", sky_edit, true},
+                          {"sun move", sun_move, true}};
+    for (const Edit& e : edits) {
+      ca::GpuEvalTimings parts;
+      const double gpu_ms = median_ms(repeats, [&](int r) {
+        e.apply(r);
+        if (e.light)
+          gpu.set_light(ca::make_light_state(model, dome, day, materials));
+        else
+          gpu.set_materials(materials);
+        gpu.update();
+        parts = gpu.timings();
+        renderer.render(camera, width, height, settings);
+      });
+      const double full_ms = median_ms(repeats, [&](int r) {
+        e.apply(r);
+        gpu.set_light(ca::make_light_state(model, dome, day, materials));
+        gpu.set_materials(materials);
+        gpu.update(ca::UpdateMode::Full);
+        renderer.render(camera, width, height, settings);
+      });
+      ca::LightState light = ca::make_light_state(model, dome, day, materials);
+      const double cpu_pixels_ms = median_ms(repeats, [&](int r) {
+        e.apply(r);
+        if (e.light) light = ca::make_light_state(model, dome, day, materials);
+        cpu_display.update(materials, light);
+        cpu_renderer.render(camera, width, height, settings);
+      });
+      const double cpu_ms = median_ms(repeats, [&](int r) {
+        e.apply(r);
+        if (e.light) light = ca::make_light_state(model, dome, day, materials);
+        ca::evaluate(model, materials, light);
+      });
+      const double ref_ms = median_ms(std::min(repeats, 3), [&](int r) {
+        e.apply(r);
+        if (e.light) light = ca::make_light_state(model, dome, day, materials);
+        ca::reference_solve(model, materials, light);
+      });
+      std::printf("%-14s %9.1f ms %9.1f ms %7.1f ms %7.1f ms %7.1f ms %9.1f ms %9.1f ms %9.1f ms\n",
+                  e.name, gpu_ms, full_ms, parts.light_ms, parts.material_ms, parts.transport_ms,
+                  cpu_pixels_ms, cpu_ms, ref_ms);
+    }
 
-  // Accuracy of both precisions against the CPU evaluator.
-  const ca::LightState light = ca::make_light_state(model, dome, day, materials);
-  const ca::Evaluation cpu = ca::evaluate(model, materials, light);
-  for (ca::GpuPrecision p : {ca::GpuPrecision::Double, ca::GpuPrecision::Float}) {
-    ca::GpuEvaluator g(gpu_model, p);
-    g.set_materials(materials);
-    g.set_light(light);
-    g.set_profiling(true);
-    g.update();
-    const double ms = g.timings().total_ms;
-    std::printf("%s accumulation: max relative error vs CPU %.2e, full evaluation %.1f ms\n",
-                p == ca::GpuPrecision::Double ? "double" : "float ", max_rel(g.read_back(), cpu), ms);
-  }
-  return 0;
+    // Accuracy of both precisions against the CPU evaluator.
+    const ca::LightState light = ca::make_light_state(model, dome, day, materials);
+    const ca::Evaluation cpu = ca::evaluate(model, materials, light);
+    for (ca::GpuPrecision p : {ca::GpuPrecision::Double, ca::GpuPrecision::Float}) {
+      ca::GpuEvaluator g(gpu_model, p);
+      g.set_materials(materials);
+      g.set_light(light);
+      g.set_profiling(true);
+      g.update();
+      const double ms = g.timings().total_ms;
+      std::printf("%s accumulation: max relative error vs CPU %.2e, full evaluation %.1f ms\n",
+                  p == ca::GpuPrecision::Double ? "double" : "float ", max_rel(g.read_back(), cpu),
+                  ms);
+    }
+    return ca::kExitOk;
+  });
 }

@@ -7,7 +7,8 @@
 #   CA_SCENE=/path/scene.json CA_OUTPUT=/path/out.h5 CA_PRESET=final sbatch ... ca-precompute.slurm
 # Size the request with cluster/README.md. The log is OUTPUT.log (beside the output), the
 # report OUTPUT.report.json. A failed precompute fails the job (non-zero) and leaves no
-# OUTPUT.tmp; OUTPUT itself is only ever written complete (temporary file, then rename).
+# temporary (OUTPUT.tmp.PID.RANDOM); OUTPUT itself is only ever written complete (temporary
+# file, then rename).
 # CA_PRECOMPUTE: the binary (default: ca-precompute on PATH).
 # CA_LAUNCHER=mpirun: mpirun instead of srun (a cluster whose srun has no PMIx).
 # CA_SRUN_MPI: srun's --mpi plugin (default pmix, which Open MPI needs; e.g. pmix_v4,
@@ -39,8 +40,10 @@ else
 fi
 log=$output.log
 mkdir -p "$(dirname "$output")"
-# A rank killed mid-write (time limit, scancel, a crash) may leave OUTPUT.tmp: remove it.
-trap 'rm -f "$output.tmp"' EXIT
+# A rank killed mid-write (time limit, scancel, a crash) may leave its temporary
+# OUTPUT.tmp.PID.RANDOM: a failed job removes the temporaries of OUTPUT (so do not run two jobs
+# for the same OUTPUT at once).
+trap 'status=$?; [ "$status" -eq 0 ] || rm -f "$output".tmp.*; exit "$status"' EXIT
 trap 'exit 143' TERM
 echo "job ${SLURM_JOB_ID:-?}: ${launch[*]} ${args[*]}" | tee "$log"
 status=0

@@ -4,6 +4,8 @@
 add_library(ca_common STATIC
   error.cpp
   json_locator.cpp
+  messages.cpp
+  text_file.cpp
   json_reader.cpp
   obj_reader.cpp
   triangulate.cpp
@@ -26,6 +28,7 @@ add_library(ca_common STATIC
   region_mesher.cpp
   patches.cpp
   example_scenes.cpp
+  tool_main.cpp
 )
 target_include_directories(ca_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_common

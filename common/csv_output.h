@@ -4,11 +4,17 @@
 
 #include <filesystem>
 #include <iosfwd>
+#include <string>
+#include <string_view>
 
 #include "common/evaluator.h"
 #include "common/model.h"
 
 namespace ca {
+
+// One CSV field per RFC 4180: as it is, or in double quotes (inner quotes doubled) when it
+// holds a comma, a double quote, a line break or leading/trailing space.
+std::string csv_field(std::string_view text);
 
 // patch, material, area, cx, cy, cz, nx, ny, nz, E_r, E_g, E_b, illuminance_lx, B_r, B_g, B_b,
 // luminance_cdm2

@@ -1,7 +1,6 @@
 #include "common/eval_request.h"
 
 #include <CLI/CLI.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -55,10 +54,17 @@ void EvalRequest::add_flags(CLI::App& app) {
   app.add_option("--time", time, "local time HH:MM[:SS] at the scene's site");
   app.add_flag("--no-sun", no_sun, "no direct sun and no sun share in the ground light");
   app.add_option("--diffuse-illuminance", diffuse_illuminance,
-                 "diffuse horizontal illuminance of the sky, lx")->capture_default_str();
+                 "diffuse horizontal illuminance of the sky, lx")
+      ->capture_default_str();
   app.add_option("--sun-illuminance", sun_illuminance,
                  "direct normal illuminance of the sun, lx (default: clear-sky model)");
   app.add_flag("--no-tail", no_tail, "switch off the geometric tail closure (for measurement)");
+}
+
+void EvalOutputs::add_flags(CLI::App& app) {
+  app.add_option("file", file, "precomputed .h5 file")->required();
+  app.add_option("--out", patch_csv, "write per-patch results (CSV)");
+  app.add_option("--sensors", sensor_csv, "write per-sensor illuminance (CSV)");
 }
 
 MaterialState EvalRequest::material_state(const Model& model) const {
@@ -72,7 +78,8 @@ MaterialState EvalRequest::material_state(const Model& model) const {
       std::string part;
       std::vector<double> v;
       while (std::getline(parts, part, ',')) v.push_back(parse_number(part, "--material " + name));
-      if (v.size() != 3) throw InputError("--material " + name + ": expected r,g,b, got \"" + value + "\"");
+      if (v.size() != 3)
+        throw InputError("--material " + name + ": expected r,g,b, got \"" + value + "\"");
       rho = Rgb(v[0], v[1], v[2]);
     } else {
       try {
@@ -140,9 +147,9 @@ Daylight EvalRequest::daylight(const Model& model) const { return light_choice(m
 std::string describe(const Daylight& d) {
   const AltitudeAzimuth aa = altitude_azimuth(d.sun_direction);
   char buf[200];
-  std::snprintf(buf, sizeof buf, "CIE sky %d, sun at altitude %.2f° azimuth %.2f°%s, %.0f lx diffuse",
-                d.sky_type, aa.altitude_deg, aa.azimuth_deg, d.sun ? "" : " (off)",
-                d.diffuse_horizontal_lx);
+  std::snprintf(buf, sizeof buf,
+                "CIE sky %d, sun at altitude %.2f° azimuth %.2f°%s, %.0f lx diffuse", d.sky_type,
+                aa.altitude_deg, aa.azimuth_deg, d.sun ? "" : " (off)", d.diffuse_horizontal_lx);
   return buf;
 }
 

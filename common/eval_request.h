@@ -18,17 +18,17 @@ namespace ca {
 
 // The flags as given, before they meet a model.
 struct EvalRequest {
-  std::vector<std::string> materials;      // NAME=#rrggbb | NAME=r,g,b (linear)
-  std::vector<std::string> transmittances; // NAME=t
-  std::vector<std::string> emitters;       // NAME=SCALE
+  std::vector<std::string> materials;       // NAME=#rrggbb | NAME=r,g,b (linear)
+  std::vector<std::string> transmittances;  // NAME=t
+  std::vector<std::string> emitters;        // NAME=SCALE
   std::optional<double> ground_reflectance;
   int sky = 12;
-  std::optional<std::string> sun;          // ALT,AZ
-  std::optional<std::string> date;         // YYYY-MM-DD (local, the site's time zone)
-  std::optional<std::string> time;         // HH:MM[:SS]
+  std::optional<std::string> sun;   // ALT,AZ
+  std::optional<std::string> date;  // YYYY-MM-DD (local, the site's time zone)
+  std::optional<std::string> time;  // HH:MM[:SS]
   bool no_sun = false;
-  double diffuse_illuminance = 10000;      // lx
-  std::optional<double> sun_illuminance;   // lx, direct normal
+  double diffuse_illuminance = 10000;     // lx
+  std::optional<double> sun_illuminance;  // lx, direct normal
   bool no_tail = false;
 
   // Registers the flags on a CLI11 app.
@@ -42,6 +42,15 @@ struct EvalRequest {
   Daylight daylight(const Model& model) const;
   // The same as the user's choice (date and time kept, for the viewer's daylight panel).
   LightChoice light_choice(const Model& model) const;
+};
+
+// The files of ca-eval and ca-reference: the model to read and the CSV tables to write.
+struct EvalOutputs {
+  std::string file;        // the precomputed .h5 (positional, required)
+  std::string patch_csv;   // --out (empty: none)
+  std::string sensor_csv;  // --sensors (empty: none)
+
+  void add_flags(CLI::App& app);
 };
 
 // "2026-06-21 15:00 at 50.98 N 11.33 E" style description of the light, for logs.

@@ -17,6 +17,7 @@
 
 #include "common/error.h"
 #include "common/json_locator.h"
+#include "common/messages.h"  // the readers of JSON inputs word their messages with it
 
 namespace ca {
 
@@ -100,15 +101,6 @@ class JsonNode {
   std::string name_;
 };
 
-// Message helpers shared by the readers of JSON inputs.
-std::string quote(std::string_view s);
-// Up to `digits` significant digits: 1.3, 1e-15, 0.0004. The default keeps what a user typed;
-// derived values read better with 4.
-std::string format_number(double v, int digits = 10);
-std::string join(const std::vector<std::string>& items, std::string_view separator = ", ");
-// " (did you mean \"scale\"?)" when one candidate is a near miss (a typo or a case
-// difference), else "".
-std::string did_you_mean(std::string_view name, const std::vector<std::string>& candidates);
 // "a string", "an array", "a number", "a boolean", "an object", "null".
 std::string json_type_phrase(const Json& value);
 

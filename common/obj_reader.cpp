@@ -1,7 +1,5 @@
 #include "common/obj_reader.h"
 
-#include "common/json_reader.h"  // quote()
-
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -14,27 +12,10 @@
 #include <string_view>
 #include <unordered_map>
 
-namespace ca {
+#include "common/messages.h"
+#include "common/text_file.h"
 
-std::optional<std::string> read_text_file(const std::filesystem::path& file, std::string* reason) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) {
-    *reason = "it is a folder, not a file";
-    return std::nullopt;
-  }
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    *reason = std::strerror(errno);
-    return std::nullopt;
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) {
-    *reason = std::strerror(errno);
-    return std::nullopt;
-  }
-  return std::move(text).str();
-}
+namespace ca {
 
 const MtlMaterial* ObjModel::find_library_material(const std::string& name) const {
   for (const MtlMaterial& m : library) {

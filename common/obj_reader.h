@@ -65,7 +65,4 @@ struct ObjModel {
 // only for the materials it uses.
 ObjModel read_obj(const std::filesystem::path& file, std::string_view text);
 
-// The whole of a text file, or nullopt with the reason (e.g. "No such file or directory").
-std::optional<std::string> read_text_file(const std::filesystem::path& file, std::string* reason);
-
 }  // namespace ca

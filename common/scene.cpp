@@ -9,7 +9,9 @@
 
 #include "common/colour.h"
 #include "common/json_reader.h"
+#include "common/messages.h"
 #include "common/obj_reader.h"
+#include "common/text_file.h"
 #include "common/triangulate.h"
 
 namespace ca {

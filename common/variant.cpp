@@ -8,6 +8,7 @@
 #include "common/colour.h"
 #include "common/error.h"
 #include "common/json_reader.h"
+#include "common/messages.h"
 
 namespace ca {
 
@@ -22,7 +23,8 @@ std::string date_text(const LocalDate& d) {
   return text;
 }
 
-bool same_position(const std::optional<AltitudeAzimuth>& a, const std::optional<AltitudeAzimuth>& b) {
+bool same_position(const std::optional<AltitudeAzimuth>& a,
+                   const std::optional<AltitudeAzimuth>& b) {
   if (a.has_value() != b.has_value()) return false;
   return !a || (a->altitude_deg == b->altitude_deg && a->azimuth_deg == b->azimuth_deg);
 }
@@ -44,7 +46,8 @@ Daylight LightChoice::daylight() const {
     throw InputError("diffuse illuminance: must be a positive illuminance in lx");
   d.diffuse_horizontal_lx = diffuse_lx;
   if (sun_normal_lx) {
-    if (*sun_normal_lx < 0 || !std::isfinite(*sun_normal_lx)) throw InputError("sun illuminance: must be ≥ 0 lx");
+    if (*sun_normal_lx < 0 || !std::isfinite(*sun_normal_lx))
+      throw InputError("sun illuminance: must be ≥ 0 lx");
     d.sun_normal_lx = *sun_normal_lx;
   }
   d.sky_tint = daylight_rgb(6504);
@@ -59,12 +62,12 @@ AltitudeAzimuth LightChoice::sun_altitude_azimuth() const {
 }
 
 bool LightChoice::operator==(const LightChoice& o) const {
-  return sky_type == o.sky_type && same_position(sun_position, o.sun_position) && date.year == o.date.year &&
-         date.month == o.date.month && date.day == o.date.day && time.hour == o.time.hour &&
-         time.minute == o.time.minute && time.second == o.time.second && site.latitude == o.site.latitude &&
-         site.longitude == o.site.longitude && site.timezone == o.site.timezone &&
-         site.elevation == o.site.elevation && sun == o.sun && diffuse_lx == o.diffuse_lx &&
-         sun_normal_lx == o.sun_normal_lx;
+  return sky_type == o.sky_type && same_position(sun_position, o.sun_position) &&
+         date.year == o.date.year && date.month == o.date.month && date.day == o.date.day &&
+         time.hour == o.time.hour && time.minute == o.time.minute && time.second == o.time.second &&
+         site.latitude == o.site.latitude && site.longitude == o.site.longitude &&
+         site.timezone == o.site.timezone && site.elevation == o.site.elevation && sun == o.sun &&
+         diffuse_lx == o.diffuse_lx && sun_normal_lx == o.sun_normal_lx;
 }
 
 std::uint32_t find_material(const Model& model, const std::string& name, const std::string& what) {
@@ -72,17 +75,20 @@ std::uint32_t find_material(const Model& model, const std::string& name, const s
     if (model.materials[m].name == name) return m;
   std::vector<std::string> known;
   for (const ModelMaterial& m : model.materials) known.push_back(m.name);
-  throw InputError(what + ": no material \"" + name + "\" in this file" + did_you_mean(name, known) +
-                   " (materials: " + join(known) + ")");
+  throw InputError(what + ": no material \"" + name + "\" in this file" +
+                   did_you_mean(name, known) + " (materials: " + join(known) + ")");
 }
 
 void check_fixed_materials(const Model& model, const MaterialState& s) {
   // A fixed material was folded into coefficients by the precompute and cannot change now.
   for (std::uint32_t m = 0; m < model.materials.size(); ++m) {
     const ModelMaterial& mat = model.materials[m];
-    if (mat.kind != MaterialKind::Glazing && mat.reflectance_variable < 0 && !(s.reflectance[m] == mat.reflectance))
-      throw InputError("material " + quote(mat.name) + ": fixed (\"editable\": false) in the precompute");
-    if (mat.kind == MaterialKind::Glazing && mat.transmittance_variable < 0 && s.transmittance[m] != mat.transmittance)
+    if (mat.kind != MaterialKind::Glazing && mat.reflectance_variable < 0 &&
+        !(s.reflectance[m] == mat.reflectance))
+      throw InputError("material " + quote(mat.name) +
+                       ": fixed (\"editable\": false) in the precompute");
+    if (mat.kind == MaterialKind::Glazing && mat.transmittance_variable < 0 &&
+        s.transmittance[m] != mat.transmittance)
       throw InputError("glazing " + quote(mat.name) + ": fixed in the precompute");
   }
 }
@@ -93,19 +99,26 @@ std::string variant_json_text(const Model& model, const DesignState& state) {
   for (std::size_t m = 0; m < model.materials.size(); ++m) {
     const ModelMaterial& mat = model.materials[m];
     Json entry = Json::object();
-    if (mat.kind == MaterialKind::Glazing) entry["transmittance"] = state.materials.transmittance[m];
-    else entry["rgb"] = {state.materials.reflectance[m].r, state.materials.reflectance[m].g, state.materials.reflectance[m].b};
+    if (mat.kind == MaterialKind::Glazing)
+      entry["transmittance"] = state.materials.transmittance[m];
+    else
+      entry["rgb"] = {state.materials.reflectance[m].r, state.materials.reflectance[m].g,
+                      state.materials.reflectance[m].b};
     if (mat.kind == MaterialKind::Emitter) entry["scale"] = state.materials.emitter_scale[m];
     materials[mat.name] = entry;
   }
   const LightChoice& l = state.light;
   Json light = {{"sky", l.sky_type},
-                {"site", {{"latitude", l.site.latitude}, {"longitude", l.site.longitude},
-                          {"timezone", l.site.timezone}, {"elevation", l.site.elevation}}},
+                {"site",
+                 {{"latitude", l.site.latitude},
+                  {"longitude", l.site.longitude},
+                  {"timezone", l.site.timezone},
+                  {"elevation", l.site.elevation}}},
                 {"sun", l.sun},
                 {"diffuse_illuminance", l.diffuse_lx}};
   if (l.sun_position)
-    light["sun_position"] = {{"altitude", l.sun_position->altitude_deg}, {"azimuth", l.sun_position->azimuth_deg}};
+    light["sun_position"] = {{"altitude", l.sun_position->altitude_deg},
+                             {"azimuth", l.sun_position->azimuth_deg}};
   else {
     light["date"] = date_text(l.date);
     light["time"] = format_time_of_day(l.time.hours());
@@ -129,12 +142,15 @@ namespace {
 
 DesignState read_variant(const JsonDocument& doc, const Model& model) {
   const JsonNode root = doc.root();
-  root.expect_fields({"format", "version", "name", "materials", "ground_reflectance", "light"}, "the variant");
+  root.expect_fields({"format", "version", "name", "materials", "ground_reflectance", "light"},
+                     "the variant");
   const JsonNode format = root.required("format");
-  if (format.string() != kFormat) format.fail("\"format\" must be " + quote(kFormat) + ", got " + quote(format.string()));
+  if (format.string() != kFormat)
+    format.fail("\"format\" must be " + quote(kFormat) + ", got " + quote(format.string()));
   const JsonNode version = root.required("version");
   if (version.number() != kVersion)
-    version.fail("version " + format_number(version.number()) + " is not supported (this program reads version 1)");
+    version.fail("version " + format_number(version.number()) +
+                 " is not supported (this program reads version 1)");
   DesignState s;
   s.materials = MaterialState::defaults(model);
   s.light.site = model.site;
@@ -142,13 +158,15 @@ DesignState read_variant(const JsonDocument& doc, const Model& model) {
   if (auto mats = root.find("materials")) {
     for (const auto& [name, node] : mats->members()) {
       const JsonNode entry = node.owned_by("material " + quote(name));
-      const std::uint32_t m = find_material(model, name, doc.file() + ":" + std::to_string(node.loc().line));
+      const std::uint32_t m =
+          find_material(model, name, doc.file() + ":" + std::to_string(node.loc().line));
       const ModelMaterial& mat = model.materials[m];
       entry.expect_fields({"rgb", "hex", "transmittance", "scale"}, "material " + quote(name));
-      const auto rgb = entry.find("rgb"), hex = entry.find("hex"), tau = entry.find("transmittance"),
-                 scale = entry.find("scale");
+      const auto rgb = entry.find("rgb"), hex = entry.find("hex"),
+                 tau = entry.find("transmittance"), scale = entry.find("scale");
       if (rgb && hex) hex->fail("give \"rgb\" or \"hex\", not both");
-      if ((rgb || hex) && mat.kind == MaterialKind::Glazing) (rgb ? *rgb : *hex).fail("a glazing has a transmittance, not a colour");
+      if ((rgb || hex) && mat.kind == MaterialKind::Glazing)
+        (rgb ? *rgb : *hex).fail("a glazing has a transmittance, not a colour");
       if (tau && mat.kind != MaterialKind::Glazing) tau->fail("only a glazing has a transmittance");
       if (scale && mat.kind != MaterialKind::Emitter) scale->fail("only an emitter has a scale");
       if (rgb) {
@@ -167,7 +185,8 @@ DesignState read_variant(const JsonDocument& doc, const Model& model) {
   }
   if (auto g = root.find("ground_reflectance")) s.materials.ground_reflectance = g->number_in(0, 1);
   if (auto light = root.find("light")) {
-    light->expect_fields({"sky", "date", "time", "sun_position", "site", "sun", "diffuse_illuminance", "sun_illuminance"},
+    light->expect_fields({"sky", "date", "time", "sun_position", "site", "sun",
+                          "diffuse_illuminance", "sun_illuminance"},
                          "\"light\"");
     LightChoice& l = s.light;
     if (auto n = light->find("sky")) {
@@ -176,9 +195,11 @@ DesignState read_variant(const JsonDocument& doc, const Model& model) {
       l.sky_type = static_cast<int>(t);
     }
     if (auto n = light->find("sun_position")) {
-      if (light->find("date") || light->find("time")) n->fail("\"sun_position\" and \"date\"/\"time\" exclude each other");
+      if (light->find("date") || light->find("time"))
+        n->fail("\"sun_position\" and \"date\"/\"time\" exclude each other");
       n->expect_fields({"altitude", "azimuth"}, "\"sun_position\"");
-      l.sun_position = AltitudeAzimuth{n->required("altitude").number_in(-90, 90), n->required("azimuth").number()};
+      l.sun_position = AltitudeAzimuth{n->required("altitude").number_in(-90, 90),
+                                       n->required("azimuth").number()};
     }
     if (auto n = light->find("date")) {
       try {
@@ -224,7 +245,8 @@ DesignState load_variant(const std::filesystem::path& path, const Model& model) 
   return read_variant(doc, model);
 }
 
-DesignState parse_variant(const std::string& file_name, const std::string& text, const Model& model) {
+DesignState parse_variant(const std::string& file_name, const std::string& text,
+                          const Model& model) {
   const JsonDocument doc(file_name, text);
   return read_variant(doc, model);
 }

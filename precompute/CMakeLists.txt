@@ -11,11 +11,12 @@ add_library(ca_precompute STATIC
   mpi_exchange.cpp
   model_writer.cpp
   reference.cpp
+  precompute_request.cpp
 )
 target_include_directories(ca_precompute PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_precompute
   PUBLIC ca_common embree MPI::MPI_C Threads::Threads
-  PRIVATE ca_warnings nlohmann_json::nlohmann_json)
+  PRIVATE ca_warnings nlohmann_json::nlohmann_json CLI11::CLI11)
 
 function(ca_precompute_tool name source)
   add_executable(${name} ${source})

@@ -1,7 +1,10 @@
 #include "precompute/progress.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
+#include <iostream>
 #include <ostream>
 
 namespace ca {
@@ -22,16 +25,36 @@ std::string format_duration(double seconds) {
 }
 }  // namespace
 
+ProgressStyle progress_style_for(const std::ostream* out) {
+  int fd = -1;
+  if (out == &std::cerr || out == &std::clog) fd = STDERR_FILENO;
+  if (out == &std::cout) fd = STDOUT_FILENO;
+  return fd >= 0 && ::isatty(fd) ? ProgressStyle::Terminal : ProgressStyle::Plain;
+}
+
+ProgressOptions ProgressOptions::for_stream(const std::ostream* out) {
+  ProgressOptions o;
+  o.style = progress_style_for(out);
+  o.interval = o.style == ProgressStyle::Terminal ? std::chrono::milliseconds(250)
+                                                  : std::chrono::milliseconds(10000);
+  return o;
+}
+
 Progress::Progress(std::string stage, std::int64_t total, std::string unit, std::ostream* out)
+    : Progress(std::move(stage), total, std::move(unit), out, ProgressOptions::for_stream(out)) {}
+
+Progress::Progress(std::string stage, std::int64_t total, std::string unit, std::ostream* out,
+                   const ProgressOptions& options)
     : stage_(std::move(stage)),
       total_(std::max<std::int64_t>(total, 0)),
       unit_(std::move(unit)),
       out_(out),
+      options_(options),
       start_(Clock::now()),
       last_print_(start_) {}
 
 Progress::~Progress() {
-  if (!finished_ && out_ && done_ > 0) *out_ << '\n';
+  if (!finished_ && out_ && printed_) *out_ << '\n';
 }
 
 double Progress::elapsed_seconds() const {
@@ -59,16 +82,25 @@ void Progress::update(std::int64_t done) {
   done_ = std::min(done, total_);
   if (!out_) return;
   const auto now = Clock::now();
-  if (now - last_print_ < std::chrono::milliseconds(250)) return;
+  if (now - last_print_ < options_.interval) return;
   last_print_ = now;
-  *out_ << '\r' << format_line(stage_, done_, total_, unit_, elapsed_seconds()) << std::flush;
+  const std::string line = format_line(stage_, done_, total_, unit_, elapsed_seconds());
+  if (options_.style == ProgressStyle::Terminal) {
+    *out_ << '\r' << line << std::flush;
+    printed_ = true;
+  } else {
+    *out_ << line << '\n' << std::flush;
+  }
 }
 
 void Progress::finish() {
   if (finished_) return;
   finished_ = true;
   done_ = total_;
-  if (out_) *out_ << '\r' << format_line(stage_, done_, total_, unit_, elapsed_seconds()) << '\n';
+  if (!out_) return;
+  if (options_.style == ProgressStyle::Terminal) *out_ << '\r';
+  *out_ << format_line(stage_, done_, total_, unit_, elapsed_seconds()) << '\n' << std::flush;
+  printed_ = false;
 }
 
 }  // namespace ca

@@ -15,8 +15,11 @@ add_executable(common_tests
   common/patches_test.cpp
   common/example_scenes_test.cpp
   common/variant_test.cpp
+  common/tool_main_test.cpp
+  common/csv_output_test.cpp
+  common/atomic_write_test.cpp
 )
-target_link_libraries(common_tests PRIVATE ca_common ca_warnings GTest::gtest_main)
+target_link_libraries(common_tests PRIVATE ca_common ca_warnings GTest::gtest_main CLI11::CLI11)
 target_compile_definitions(common_tests PRIVATE
   CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CA_BINARY_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(common_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 60)
@@ -176,3 +179,34 @@ add_test(NAME repo.PathCheckCatchesSharedFolder
   COMMAND sh -c "d=${PROJECT_BINARY_DIR}/test-output/repo-paths && rm -rf $d && mkdir -p $d/tests && printf '%s%s\\n' 'load(\"..' '/shared/scenes/x.obj\");' > $d/tests/x_test.cpp && bash ${CMAKE_CURRENT_SOURCE_DIR}/repo_paths_test.sh $d; echo exit=$?")
 set_tests_properties(repo.PathCheckCatchesSharedFolder PROPERTIES PASS_REGULAR_EXPRESSION
   "x_test.cpp:1:.*exit=1")
+
+# One way out of every tool (common/tool_main.h): --help 0, a bogus flag 1, bad input 1 with
+# one message. The arguments after the executable give the tool bad input.
+function(ca_exit_code_test name)
+  add_test(NAME exit_codes.${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tool_exit_codes_test.sh ${name} $<TARGET_FILE:${name}>
+            ${PROJECT_BINARY_DIR}/test-output/exit-codes/${name} ${ARGN})
+  set_tests_properties(exit_codes.${name} PROPERTIES PASS_REGULAR_EXPRESSION
+    "all exit codes as documented" ENVIRONMENT "EGL_PLATFORM=surfaceless;${ca_mpi_env}")
+endfunction()
+ca_exit_code_test(ca-eval @BAD_H5@)
+ca_exit_code_test(ca-reference @BAD_H5@ --sky 3)
+ca_exit_code_test(ca-precompute @BAD_JSON@ -o ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.h5)
+ca_exit_code_test(ca-sun --lat 50 --lon 11 --tz 1 --date 2026-13-40 --time 12:00)
+ca_exit_code_test(ca-sky --type 16 --sun 30,180)
+ca_exit_code_test(ca-examples ${PROJECT_BINARY_DIR}/test-output/exit-codes/examples
+                  --cornell-source ${PROJECT_BINARY_DIR}/no-such-folder)
+ca_exit_code_test(ca-view @BAD_H5@ --headless --screenshot ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.png)
+if(CA_BUILD_BENCH)
+  ca_exit_code_test(bench-eval-error @BAD_H5@)
+  ca_exit_code_test(bench-viewer-latency @BAD_H5@)
+  ca_exit_code_test(bench-form-factors --rays 0)
+  ca_exit_code_test(bench-tradeoff --precompute ${PROJECT_BINARY_DIR}/no-such-tool --quick --out
+                    ${PROJECT_BINARY_DIR}/test-output/exit-codes/tradeoff)
+endif()
+
+# Progress to a log file (not a terminal): plain lines, no carriage returns (precompute/progress.h).
+add_test(NAME ca_precompute.ProgressToALogIsPlainLines
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && $<TARGET_FILE:ca-precompute> ${PROJECT_SOURCE_DIR}/examples/furnace/scene.json --preset draft -o ${PROJECT_BINARY_DIR}/test-output/progress.h5 2> ${PROJECT_BINARY_DIR}/test-output/progress.log; echo exit=$? cr=$(tr -d -c '\\r' < ${PROJECT_BINARY_DIR}/test-output/progress.log | wc -c) done=$(grep -c 'done in' ${PROJECT_BINARY_DIR}/test-output/progress.log)")
+set_tests_properties(ca_precompute.ProgressToALogIsPlainLines PROPERTIES PASS_REGULAR_EXPRESSION
+  "exit=0 cr=0 done=[1-9]")

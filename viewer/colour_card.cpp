@@ -13,6 +13,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "common/atomic_write.h"
 #include "common/eval_request.h"
 #include "common/model_file.h"
 #include "viewer/egl_context.h"
@@ -555,24 +556,8 @@ SurfacePtr view_surface(const Image& image, const CardColours& colours, const st
   return s;
 }
 
-// Writes through `write(tmp)` and renames tmp onto path; removes tmp on any failure.
-template <class Write>
-void write_atomically(const std::string& path, Write write) {
-  const std::string tmp = path + ".tmp";
-  try {
-    write(tmp);
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec) throw InputError(FileLoc{path}, "cannot write the colour card: " + ec.message());
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
-    throw;
-  }
-}
-
 void write_pdf(const PageContent& p, const std::string& path) {
-  write_atomically(path, [&](const std::string& tmp) {
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
     SurfacePtr surface(cairo_pdf_surface_create(tmp.c_str(), p.layout.page_w, p.layout.page_h));
     check_cairo(cairo_surface_status(surface.get()), path, "PDF");
     cairo_pdf_surface_set_metadata(surface.get(), CAIRO_PDF_METADATA_TITLE,
@@ -605,7 +590,7 @@ void write_png_page(const PageContent& p, int page, double dpi, const std::strin
     check_cairo(cairo_status(cr.get()), path, "page " + std::to_string(page + 1));
   }
   cairo_surface_flush(surface.get());
-  write_atomically(path, [&](const std::string& tmp) {
+  write_atomically(path, [&](const std::filesystem::path& tmp) {
     check_cairo(cairo_surface_write_to_png(surface.get(), tmp.c_str()), path, "PNG");
   });
 }

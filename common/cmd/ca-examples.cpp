@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
 #include "common/example_scenes.h"
 #include "common/patches.h"
 #include "common/scene.h"
+#include "common/tool_main.h"
 
 namespace {
 
@@ -57,11 +57,6 @@ int main(int argc, char** argv) {
                  "folder holding CornellBox-Original.obj and .mtl to copy (default: the "
                  "project's examples/cornell-box)");
   app.add_flag("--count-patches", count, "load each written scene and print its patch count");
-  CLI11_PARSE(app, argc, argv);
-  try {
-    return run(out_dir, storey, cornell_source, count);
-  } catch (const ca::InputError& e) {
-    std::fprintf(stderr, "ca-examples: %s\n", e.what());
-    return 1;
-  }
+  return ca::tool_main("ca-examples", app, argc, argv,
+                       [&] { return run(out_dir, storey, cornell_source, count); });
 }

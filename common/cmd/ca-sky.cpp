@@ -7,6 +7,7 @@
 
 #include "common/cie_sky.h"
 #include "common/error.h"
+#include "common/tool_main.h"
 
 namespace {
 
@@ -54,20 +55,11 @@ int main(int argc, char** argv) {
       app.add_option("--zenith-luminance", zenith, "zenith luminance in cd/m2 (instead of lx)");
   diffuse_opt->excludes(zenith_opt);
   app.add_option("--at", at, "direction ALT,AZ to report (altitude 0..90); repeatable");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 1;  // --help is 0; every bad flag exits 1
-  }
-
-  try {
+  return ca::tool_main("ca-sky", app, argc, argv, [&] {
     run(type, sun,
         zenith_opt->count() ? ca::SkyScale::zenith_luminance(zenith)
                             : ca::SkyScale::diffuse_horizontal_illuminance(diffuse),
         at);
-  } catch (const ca::InputError& e) {
-    std::cerr << "ca-sky: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+    return ca::kExitOk;
+  });
 }

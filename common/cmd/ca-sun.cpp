@@ -5,8 +5,8 @@
 #include <optional>
 #include <string>
 
-#include "common/error.h"
 #include "common/sun.h"
+#include "common/tool_main.h"
 
 namespace {
 
@@ -75,18 +75,9 @@ int main(int argc, char** argv) {
                  "clear-sky luminous turbidity factor for the sun's illuminance (2 very clear, "
                  "3 clear, 4-6 hazy)")
       ->capture_default_str();
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : 1;
-  }
-  try {
+  return ca::tool_main("ca-sun", app, argc, argv, [&] {
     observer.pressure_mbar =
         pressure ? *pressure : ca::standard_pressure_mbar(observer.elevation_m);
     return run(observer, date_text, time_text, turbidity);
-  } catch (const ca::InputError& e) {
-    std::cerr << "ca-sun: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

@@ -254,5 +254,5 @@ if [ "$rc" -eq 0 ] || [ "$rc" -eq 124 ]; then fail "sbatch --wait reported $rc f
 grep -q "^ca-precompute: .*bad\.json" "$work/bad/model.h5.log" ||
   { cat "$work/bad/model.h5.log"; fail "the log does not say why the job failed"; }
 grep -q "precompute failed" "$work/bad/slurm-"*.out || fail "the job output does not report the failure"
-if [ -e "$work/bad/model.h5" ] || [ -e "$work/bad/model.h5.tmp" ]; then fail "an output file was left"; fi
+if [ -e "$work/bad/model.h5" ] || compgen -G "$work/bad/model.h5.tmp*" > /dev/null; then fail "an output file was left"; fi
 echo "bad scene: job failed ($rc), log says why, no output file"

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/temp_files.h"
+
 namespace ca::h5 {
 namespace {
 
@@ -396,7 +398,7 @@ TEST_F(H5, AtomicFileCommitReplacesFinalPath) {
     writer.commit();
     EXPECT_TRUE(writer.committed());
   }
-  EXPECT_FALSE(fs::exists(path("out.h5.tmp")));
+  EXPECT_TRUE(test::leftover_temps(path("out.h5")).empty());
   EXPECT_EQ(File::open(out).read<double>("x"), (std::vector<double>{1, 2, 3}));
 }
 

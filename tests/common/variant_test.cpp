@@ -5,8 +5,9 @@
 #include <filesystem>
 
 #include "common/error.h"
-#include "tests/input_error_message.h"
 #include "common/sky_dome.h"
+#include "tests/input_error_message.h"
+#include "tests/temp_files.h"
 
 namespace ca {
 namespace {
@@ -72,26 +73,38 @@ TEST(Variant, FixedSunPositionRoundTrips) {
 TEST(Variant, ErrorsNameTheLineAndWhatIsWrong) {
   const Model m = two_material_model();
   const std::string head = "{\n\"format\": \"colored-architecture-variant\",\n\"version\": 1,\n";
-  EXPECT_EQ(error_of(head + "\"materials\": {\n\"wal\": {\"rgb\": [1, 1, 1]}}}", m).rfind("v.json:5: ", 0), 0u);
-  EXPECT_NE(error_of(head + "\"materials\": {\n\"wal\": {\"rgb\": [1, 1, 1]}}}", m).find("did you mean \"wall\""),
+  EXPECT_EQ(error_of(head + "\"materials\": {\n\"wal\": {\"rgb\": [1, 1, 1]}}}", m)
+                .rfind("v.json:5: ", 0),
+            0u);
+  EXPECT_NE(error_of(head + "\"materials\": {\n\"wal\": {\"rgb\": [1, 1, 1]}}}", m)
+                .find("did you mean \"wall\""),
             std::string::npos);
-  EXPECT_NE(error_of(head + "\"materials\": {\"wall\": {\"rgb\": [1.5, 1, 1]}}}", m).find("[0, 1]"), std::string::npos);
-  EXPECT_NE(error_of(head + "\"materials\": {\"facade\": {\"rgb\": [0.1, 0.1, 0.1]}}}", m).find("fixed"),
+  EXPECT_NE(error_of(head + "\"materials\": {\"wall\": {\"rgb\": [1.5, 1, 1]}}}", m).find("[0, 1]"),
             std::string::npos);
-  EXPECT_NE(error_of(head + "\"materials\": {\"wall\": {\"transmittance\": 0.5}}}", m).find("only a glazing"),
+  EXPECT_NE(
+      error_of(head + "\"materials\": {\"facade\": {\"rgb\": [0.1, 0.1, 0.1]}}}", m).find("fixed"),
+      std::string::npos);
+  EXPECT_NE(error_of(head + "\"materials\": {\"wall\": {\"transmittance\": 0.5}}}", m)
+                .find("only a glazing"),
             std::string::npos);
-  EXPECT_NE(error_of(head + "\"light\": {\"sky\": 16}}", m).find("must be in 1..15, got 16"), std::string::npos);
-  EXPECT_NE(error_of("{\"format\": \"colored-architecture-variant\", \"version\": 2}", m).find("version 2"),
+  EXPECT_NE(error_of(head + "\"light\": {\"sky\": 16}}", m).find("must be in 1..15, got 16"),
             std::string::npos);
-  EXPECT_NE(error_of(head + "\"light\": {\"sun_position\": {\"altitude\": 10, \"azimuth\": 0}, \"date\": \"2026-01-01\"}}", m)
+  EXPECT_NE(error_of("{\"format\": \"colored-architecture-variant\", \"version\": 2}", m)
+                .find("version 2"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "\"light\": {\"sun_position\": {\"altitude\": 10, \"azimuth\": 0}, "
+                            "\"date\": \"2026-01-01\"}}",
+                     m)
                 .find("exclude"),
             std::string::npos);
 }
 
 TEST(Variant, HexColourIsSrgb) {
   const Model m = two_material_model();
-  const DesignState s = parse_variant(
-      "v.json", "{\"format\": \"colored-architecture-variant\", \"version\": 1, \"materials\": {\"wall\": {\"hex\": \"#ff8000\"}}}", m);
+  const DesignState s = parse_variant("v.json",
+                                      "{\"format\": \"colored-architecture-variant\", \"version\": "
+                                      "1, \"materials\": {\"wall\": {\"hex\": \"#ff8000\"}}}",
+                                      m);
   EXPECT_DOUBLE_EQ(s.materials.reflectance[0].r, 1.0);
   EXPECT_NEAR(s.materials.reflectance[0].g, 0.2158605, 1e-6);
   EXPECT_DOUBLE_EQ(s.materials.reflectance[0].b, 0.0);
@@ -106,7 +119,7 @@ TEST(Variant, SaveIsAtomicAndLoadReadsIt) {
   s.materials = MaterialState::defaults(m);
   s.light.site = m.site;
   save_variant(dir / "v.json", m, s);
-  EXPECT_FALSE(std::filesystem::exists(dir / "v.json.tmp"));
+  EXPECT_TRUE(test::leftover_temps(dir / "v.json").empty());
   EXPECT_EQ(load_variant(dir / "v.json", m).name, "file");
   EXPECT_THROW(save_variant(dir / "no-such-folder" / "v.json", m, s), InputError);
   std::filesystem::remove_all(dir);

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/temp_files.h"
+
 namespace ca::h5 {
 namespace {
 
@@ -105,7 +107,7 @@ TEST_F(H5Parallel, BlocksOfDifferentSizesConcatenateInRankOrder) {
     writer.commit();
   }
   barrier();
-  EXPECT_FALSE(fs::exists(fs::path(out.string() + ".tmp")));
+  EXPECT_TRUE(test::leftover_temps(out).empty());
   File f = File::open(out);
   EXPECT_EQ(f.read<std::uint64_t>("terms/coefficients"), concatenation<std::uint64_t>(1));
   EXPECT_EQ(f.read<double>("geometry/vertices"), concatenation<double>(3));

@@ -35,7 +35,7 @@ bad-scene)
   [ "$rc" -ne 0 ] || fail "exit code 0 for a bad scene"
   n=$(grep -c "^ca-precompute: " "$work/out.log")
   [ "$n" -eq 1 ] || fail "$n messages instead of one"
-  [ ! -e "$work/out.h5" ] && [ ! -e "$work/out.h5.tmp" ] || fail "an output file was left"
+  [ ! -e "$work/out.h5" ] && ! compgen -G "$work/out.h5.tmp*" > /dev/null || fail "an output file was left"
   echo "one message, exit $rc, no file"
   ;;
 *)

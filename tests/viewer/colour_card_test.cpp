@@ -12,6 +12,7 @@
 #include "common/error.h"
 #include "common/icc.h"
 #include "common/model_file.h"
+#include "tests/temp_files.h"
 #include "tests/viewer/viewer_test_support.h"
 
 // Static, so that another test file with its own stb_image can't clash with this one.
@@ -261,7 +262,7 @@ TEST(ColourCardOutput, PdfStartsWithPdfAndHasOnePageForFewMaterials) {
   EXPECT_EQ(bytes.substr(0, 5), "%PDF-");
   EXPECT_EQ(out.pages, 1);
   EXPECT_EQ(pdf_page_count(bytes), 1);
-  EXPECT_FALSE(std::filesystem::exists(pdf.string() + ".tmp"));
+  EXPECT_TRUE(test::leftover_temps(pdf).empty());
 }
 
 TEST(ColourCardOutput, PdfHasThePagesOfTheLayoutForManyMaterials) {
