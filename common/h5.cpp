@@ -4,6 +4,7 @@
 #include <cstring>
 #include <system_error>
 
+#include "common/atomic_write.h"
 #include "common/error.h"
 
 namespace ca::h5 {
@@ -221,6 +222,28 @@ PropertyList PropertyList::create(hid_t cls, const std::string& what) {
   PropertyList list;
   list.handle_ = Handle(check_id(H5Pcreate(cls), "creating " + what + " property list"), H5Pclose);
   return list;
+}
+
+PropertyList PropertyList::copy(const PropertyList& other, hid_t cls, const std::string& what) {
+  if (other.is_default()) return create(cls, what);
+  init_library();
+  PropertyList list;
+  list.handle_ =
+      Handle(check_id(H5Pcopy(other.id()), "copying " + what + " property list"), H5Pclose);
+  return list;
+}
+
+PropertyList checksummed_file_access(const PropertyList& base) {
+  PropertyList fapl = PropertyList::copy(base, H5P_FILE_ACCESS, "checksummed file access");
+  check(H5Pset_libver_bounds(fapl.id(), H5F_LIBVER_V110, H5F_LIBVER_V110),
+        "selecting the HDF5 1.10 file format (checksummed metadata)");
+  return fapl;
+}
+
+unsigned superblock_version(hid_t file) {
+  H5F_info2_t info;
+  check(H5Fget_info2(file, &info), "reading the superblock version");
+  return info.super.version;
 }
 
 // --- dataspaces ---------------------------------------------------------------------------
@@ -779,8 +802,7 @@ void Dataset::write_text(std::string_view text, const PropertyList& xfer) const 
 AtomicFile::AtomicFile(std::filesystem::path final_path, const PropertyList& fapl, bool owner,
                        std::filesystem::path temp_path)
     : final_path_(std::move(final_path)),
-      temp_path_(temp_path.empty() ? std::filesystem::path(final_path_.string() + ".tmp")
-                                   : std::move(temp_path)),
+      temp_path_(temp_path.empty() ? unique_temp_path(final_path_) : std::move(temp_path)),
       owner_(owner) {
   file_ = File::create(temp_path_, fapl);
 }

@@ -153,12 +153,22 @@ class PropertyList {
   // A new list of class `cls` (H5P_FILE_ACCESS, H5P_DATASET_XFER, ...); `what` names it in
   // errors ("file access").
   static PropertyList create(hid_t cls, const std::string& what);
+  // A copy of `other` (of class `cls` when `other` is the default list) to change.
+  static PropertyList copy(const PropertyList& other, hid_t cls, const std::string& what);
   hid_t id() const { return handle_.valid() ? handle_.id() : H5P_DEFAULT; }
   bool is_default() const { return !handle_.valid(); }
 
  private:
   Handle handle_;
 };
+
+// File access that writes HDF5 1.10 metadata (superblock v3, object headers v2, checksummed
+// chunk indices and heaps): every piece of metadata carries a checksum, which HDF5 verifies
+// when it loads it, so damaged metadata is an error instead of being parsed. `base` is the
+// list to extend (the MPI-IO one of a parallel writer), default: the POSIX driver.
+PropertyList checksummed_file_access(const PropertyList& base = {});
+// The superblock version of an open file (0, 1: no checksums; 2, 3: checksummed metadata).
+unsigned superblock_version(hid_t file);
 
 // A dataspace: its shape and a selection.
 class Dataspace {
@@ -481,14 +491,16 @@ Dataset Group::write_matrix(std::string_view name, const R& data, hsize_t cols,
 // Writes a file under a temporary name and moves it to its final name only on commit(), so
 // an interrupted run never leaves a file at the final path that looks complete.
 //
-// - The temporary is `temp_path` (default: final_path + ".tmp", same directory, so the
-//   rename is atomic on POSIX and replaces an older final file).
+// - The temporary is `temp_path` (default: unique_temp_path(final_path) of
+//   common/atomic_write.h, unique per process and call, in the same directory, so the rename
+//   is atomic on POSIX and replaces an older final file).
 // - Destroyed without commit(): the file is closed and the owner removes the temporary.
 // - Several MPI ranks (fapl = MPI-IO, see precompute/h5_parallel.h): every rank constructs it
-//   with the same paths (the create is collective; a per-rank unique name would not work) and
+//   with the same paths (the create is collective; a per-rank unique name would not work:
+//   rank 0 picks the temporary and broadcasts it) and
 //   owner = (rank == 0). To finish, every rank calls close() (collective), the caller does
 //   MPI_Barrier, then every rank calls commit(): only the owner renames. A rank that dies
-//   mid-run leaves at most the ".tmp" file (abort with MPI_Abort; a collective close in the
+//   mid-run leaves at most the temporary (abort with MPI_Abort; a collective close in the
 //   destructor of one rank only would hang).
 class AtomicFile {
  public:

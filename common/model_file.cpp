@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdio>
+#include <limits>
 #include <system_error>
 #include <type_traits>
 #include <utility>
@@ -118,10 +121,10 @@ std::string tr_path(Receivers which, std::string_view field) {
 }
 
 enum class Storage {
-  Table,    // small, contiguous
+  Table,    // small, one chunk (for its checksum)
   Big,      // chunked and compressed
-  Strings,  // 1-D fixed-length strings, contiguous
-  Text,     // scalar fixed-length string
+  Strings,  // 1-D fixed-length strings, one chunk
+  Text,     // scalar fixed-length string, contiguous (a scalar cannot be chunked)
 };
 
 struct Spec {
@@ -277,14 +280,19 @@ void create_dataset(const h5::Group& root, const Spec& spec, const ModelWriteOpt
   const std::string what = "creating dataset " + spec.path + " in " + root.file_name();
   const std::vector<hsize_t> dims = spec_dims(spec);
   h5::PropertyList dcpl = untimed(H5P_DATASET_CREATE, what);
-  if (spec.storage == Storage::Big && options.chunk_rows > 0 && spec.rows > 0) {
+  // Every array with rows is chunked (tables in one chunk) so that it can carry a Fletcher-32
+  // checksum: damaged data is refused when it is read, not used. The big arrays are
+  // shuffled and deflated too.
+  const bool big = spec.storage == Storage::Big && options.chunk_rows > 0;
+  if (spec.storage != Storage::Text && spec.rows > 0) {
     std::vector<hsize_t> chunk = dims;
-    chunk[0] = std::min<hsize_t>(options.chunk_rows, spec.rows);
+    chunk[0] = big ? std::min<hsize_t>(options.chunk_rows, spec.rows) : spec.rows;
     h5::check(H5Pset_chunk(dcpl.id(), static_cast<int>(chunk.size()), chunk.data()), what);
-    if (options.deflate_level >= 0) {
+    if (big && options.deflate_level >= 0) {
       h5::check(H5Pset_shuffle(dcpl.id()), what);
       h5::check(H5Pset_deflate(dcpl.id(), static_cast<unsigned>(options.deflate_level)), what);
     }
+    h5::check(H5Pset_fletcher32(dcpl.id()), what);
   }
   h5::Handle strings;
   hid_t type = spec.type;
@@ -866,7 +874,7 @@ void mark_model_complete(const h5::Group& root) { root.set_attribute("complete",
 void write_model(const Model& model, const std::filesystem::path& path,
                  const ModelWriteOptions& options) {
   const ModelLayout layout = model_layout(model, options);
-  h5::AtomicFile out(path);
+  h5::AtomicFile out(path, h5::checksummed_file_access());
   const h5::File& file = out.file();
   create_model_layout(file, layout, options);
   write_model_tables(file, layout, model);
@@ -883,6 +891,65 @@ void write_model(const Model& model, const std::filesystem::path& path,
 // --- reading ------------------------------------------------------------------------------
 
 namespace {
+
+// --- values: every float finite, and inside its range where it has one -------------------
+
+struct ValueRange {
+  double low = -std::numeric_limits<double>::infinity();
+  double high = std::numeric_limits<double>::infinity();
+  bool open_low = false;  // (low, high] instead of [low, high]
+  const char* text = "";  // "[0, 1]", for messages; "" when any finite value will do
+};
+constexpr ValueRange kFinite{};
+constexpr ValueRange kUnit{0, 1, false, "[0, 1]"};
+constexpr ValueRange kFraction{0, 1, true, "(0, 1]"};
+constexpr ValueRange kNonNegative{0, std::numeric_limits<double>::infinity(), false, "0 or more"};
+constexpr ValueRange kPositive{0, std::numeric_limits<double>::infinity(), true, "above 0"};
+// Metres from the model's origin: 10,000 km. Anything beyond is damage, not a building.
+constexpr ValueRange kCoordinate{-1e7, 1e7, false, "[-1e7, 1e7] m"};
+constexpr ValueRange kLatitude{-90, 90, false, "[-90, 90] degrees"};
+constexpr ValueRange kLongitude{-180, 180, false, "[-180, 180] degrees"};
+constexpr ValueRange kTimezone{-14, 14, false, "[-14, 14] hours"};
+
+std::string value_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// `values` are rows [first_row, ...) of `per_row` values each.
+template <class T>
+void check_values(const Complaint& complain, std::string_view dataset, std::span<const T> values,
+                  std::uint64_t first_row, std::size_t per_row, const ValueRange& range) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double v = static_cast<double>(values[i]);
+    const bool finite = std::isfinite(v);
+    if (finite && (range.open_low ? v > range.low : v >= range.low) && v <= range.high) continue;
+    const std::string where = "row " + str(first_row + i / per_row) +
+                              (per_row > 1 ? " column " + str(i % per_row) : std::string()) +
+                              " is " + value_text(v);
+    complain(dataset, where + (finite ? ", outside " + std::string(range.text)
+                                      : ": values must be finite numbers"));
+  }
+}
+template <class T>
+void check_values(const Complaint& complain, std::string_view dataset, const std::vector<T>& values,
+                  std::size_t per_row, const ValueRange& range) {
+  check_values(complain, dataset, std::span<const T>(values), 0, per_row, range);
+}
+
+// Unit vectors (normals), as the writer stores them: length 1 within float rounding.
+void check_unit_vectors(const Complaint& complain, std::string_view dataset,
+                        const std::vector<double>& flat_values) {
+  check_values(complain, dataset, flat_values, 3, ValueRange{-1, 1, false, "[-1, 1]"});
+  for (std::size_t i = 0; 3 * i + 2 < flat_values.size(); ++i) {
+    const double length =
+        std::hypot(flat_values[3 * i], flat_values[3 * i + 1], flat_values[3 * i + 2]);
+    if (std::abs(length - 1) > 1e-3)
+      complain(dataset,
+               "row " + str(i) + " has length " + value_text(length) + ", not a unit vector");
+  }
+}
 
 std::vector<Vec3> vec3s(const std::vector<double>& flat_values) {
   std::vector<Vec3> out(flat_values.size() / 3);
@@ -939,6 +1006,11 @@ void ModelFile::open_checked() {
     refuse("file format version " + std::to_string(version) + ", but this program reads version " +
            std::to_string(kModelFormatVersion) +
            " (write it again with this version's ca-precompute)");
+  if (h5::superblock_version(file_.id()) < 2)
+    refuse("its HDF5 metadata carries no checksums (superblock version " +
+           std::to_string(h5::superblock_version(file_.id())) + "), which version " +
+           std::to_string(kModelFormatVersion) +
+           " files always have: damaged, or not written by ca-precompute");
   if (!file_.has_attribute("complete") || file_.attribute<std::int64_t>("complete") != 1)
     refuse("incomplete: its root lacks complete = 1, so the run that wrote it did not finish");
 }
@@ -982,12 +1054,34 @@ void ModelFile::read_layout() {
     if (l.transport) r.transport_entries = rows(tr_path(which, "target"));
   }
   for (const Spec& spec : dataset_specs(l)) {
-    const std::vector<hsize_t> shape = file_.open_dataset(spec.path).shape();
+    const h5::Dataset d = file_.open_dataset(spec.path);
+    const std::vector<hsize_t> shape = d.shape();
     const std::vector<hsize_t> expected = spec_dims(spec);
     if (shape != expected)
       refuse(spec.path + ": shape " + shape_text(shape) + ", expected " + shape_text(expected) +
              (spec.rows_are.empty() ? "" : " (rows: " + spec.rows_are + ")"));
+    check_storage(d);
   }
+}
+
+// Before anything of a dataset's size is allocated: its size is below a limit, and the bytes
+// stored in the file can hold it (deflate packs at most about 1032:1), so damaged dimensions
+// are refused instead of allocating without bound.
+void ModelFile::check_storage(const h5::Dataset& d) const {
+  constexpr double kMaxBytes = 64.0 * (1ull << 30);  // per dataset; bigger is damage
+  constexpr double kMaxDeflateRatio = 1100;
+  const h5::Handle type = d.stored_type();
+  const double element_bytes = static_cast<double>(H5Tget_size(type.id()));
+  const double logical = static_cast<double>(d.element_count()) * element_bytes;
+  const double stored = static_cast<double>(d.storage_bytes());
+  auto mib = [](double bytes) { return value_text(bytes / (1 << 20)) + " MiB"; };
+  if (logical > kMaxBytes)
+    refuse(d.path() + ": " + mib(logical) + " of data, more than the " + mib(kMaxBytes) +
+           " a dataset may hold (damaged dimensions?)");
+  const double room = d.is_compressed() ? kMaxDeflateRatio * stored + (1 << 16) : stored;
+  if (logical > room && logical > (1 << 20))
+    refuse(d.path() + ": " + mib(logical) + " of data but only " + mib(stored) +
+           " stored in the file (damaged dimensions or a truncated file)");
 }
 
 namespace {
@@ -1003,22 +1097,39 @@ void read_provenance_and_site(const h5::File& f, const Complaint& complain, Mode
   m.site.timezone = site.attribute<double>("timezone");
   m.site.elevation = site.attribute<double>("elevation");
   m.ground_reflectance = site.attribute<double>("ground_reflectance");
+  check_values(complain, "/site latitude", std::span<const double>(&m.site.latitude, 1), 0, 1,
+               kLatitude);
+  check_values(complain, "/site longitude", std::span<const double>(&m.site.longitude, 1), 0, 1,
+               kLongitude);
+  check_values(complain, "/site timezone", std::span<const double>(&m.site.timezone, 1), 0, 1,
+               kTimezone);
+  check_values(complain, "/site elevation", std::span<const double>(&m.site.elevation, 1), 0, 1,
+               kCoordinate);
+  check_values(complain, "/site ground_reflectance",
+               std::span<const double>(&m.ground_reflectance, 1), 0, 1, kUnit);
   const std::int64_t editable = site.attribute<std::int64_t>("ground_editable");
   if (editable != 0 && editable != 1)
     complain("/site", "ground_editable is " + std::to_string(editable) + ", not 0 or 1");
   m.ground_editable = editable == 1;
 }
 
-void read_geometry(const h5::File& f, Model& m) {
-  m.vertices = vec3s(f.read<double>("/geometry/vertices"));
+void read_geometry(const h5::File& f, const Complaint& complain, Model& m) {
+  const std::vector<double> vertices = f.read<double>("/geometry/vertices");
+  check_values(complain, "/geometry/vertices", vertices, 3, kCoordinate);
+  m.vertices = vec3s(vertices);
   const std::vector<std::uint32_t> corners = f.read<std::uint32_t>("/geometry/patch_vertices");
   m.patch_vertices.resize(corners.size() / 3);
   for (std::size_t p = 0; p < m.patch_vertices.size(); ++p)
     std::copy_n(&corners[3 * p], 3, m.patch_vertices[p].begin());
   m.patch_material = f.read<std::uint32_t>("/geometry/patch_material");
   m.patch_area = f.read<double>("/geometry/patch_area");
-  m.patch_normal = vec3s(f.read<double>("/geometry/patch_normal"));
-  m.patch_centroid = vec3s(f.read<double>("/geometry/patch_centroid"));
+  check_values(complain, "/geometry/patch_area", m.patch_area, 1, kPositive);
+  const std::vector<double> normals = f.read<double>("/geometry/patch_normal");
+  check_unit_vectors(complain, "/geometry/patch_normal", normals);
+  m.patch_normal = vec3s(normals);
+  const std::vector<double> centroids = f.read<double>("/geometry/patch_centroid");
+  check_values(complain, "/geometry/patch_centroid", centroids, 3, kCoordinate);
+  m.patch_centroid = vec3s(centroids);
 }
 
 // A u8 column whose values must be below `count`; `names` lists them for the message.
@@ -1045,6 +1156,10 @@ void read_materials(const h5::File& f, const Complaint& complain, Model& m) {
   const auto refl_var = f.read<std::int32_t>("/materials/reflectance_variable");
   const auto trans_var = f.read<std::int32_t>("/materials/transmittance_variable");
   const auto area = f.read<double>("/materials/area_m2");
+  check_values(complain, "/materials/reflectance", reflectance, 3, kUnit);
+  check_values(complain, "/materials/transmittance", transmittance, 1, kUnit);
+  check_values(complain, "/materials/exitance", exitance, 3, kNonNegative);
+  check_values(complain, "/materials/area_m2", area, 1, kNonNegative);
   const auto patch_count = f.read<std::uint32_t>("/materials/patch_count");
   constexpr std::array<MaterialKind, 3> kKinds{MaterialKind::Diffuse, MaterialKind::Glazing,
                                                MaterialKind::Emitter};
@@ -1075,17 +1190,25 @@ void read_symbols(const h5::File& f, const Complaint& complain, Equations& eq) {
     eq.lights[i] = {static_cast<LightKind>(light_kind[i]), light_ref[i]};
 }
 
-void read_points(const h5::File& f, Model& m) {
+void read_points(const h5::File& f, const Complaint& complain, Model& m) {
   const std::vector<std::string> light_names = f.read_strings("/point_lights/name");
-  const auto position = vec3s(f.read<double>("/point_lights/position"));
+  const std::vector<double> light_position = f.read<double>("/point_lights/position");
+  check_values(complain, "/point_lights/position", light_position, 3, kCoordinate);
+  const auto position = vec3s(light_position);
   const auto flux = f.read<double>("/point_lights/flux_lm");
+  check_values(complain, "/point_lights/flux_lm", flux, 1, kNonNegative);
   const auto colour = f.read<double>("/point_lights/colour");
+  check_values(complain, "/point_lights/colour", colour, 3, kNonNegative);
   for (std::size_t i = 0; i < light_names.size(); ++i)
     m.point_lights.push_back({light_names[i], position[i], flux[i], rgb_at(colour, i)});
 
   const std::vector<std::string> sensor_names = f.read_strings("/sensors/name");
-  const auto sensor_position = vec3s(f.read<double>("/sensors/position"));
-  const auto sensor_normal = vec3s(f.read<double>("/sensors/normal"));
+  const std::vector<double> sensor_positions = f.read<double>("/sensors/position");
+  check_values(complain, "/sensors/position", sensor_positions, 3, kCoordinate);
+  const auto sensor_position = vec3s(sensor_positions);
+  const std::vector<double> sensor_normals = f.read<double>("/sensors/normal");
+  check_unit_vectors(complain, "/sensors/normal", sensor_normals);
+  const auto sensor_normal = vec3s(sensor_normals);
   for (std::size_t i = 0; i < sensor_names.size(); ++i)
     m.sensors.push_back({sensor_names[i], sensor_position[i], sensor_normal[i]});
 }
@@ -1095,7 +1218,7 @@ void read_points(const h5::File& f, Model& m) {
 void ModelFile::read_tables() {
   const Complaint complain(path_.string(), true);
   read_provenance_and_site(file_, complain, tables_);
-  read_geometry(file_, tables_);
+  read_geometry(file_, complain, tables_);
   read_materials(file_, complain, tables_);
   Equations& eq = tables_.equations;
   eq.sky_leaf_level = layout_.sky_leaf_level;
@@ -1104,7 +1227,7 @@ void ModelFile::read_tables() {
   read_symbols(file_, complain, eq);
   eq.patches.bounce_groups = layout_.patch_rows.bounce_groups;
   eq.sensors.bounce_groups = layout_.sensor_rows.bounce_groups;
-  read_points(file_, tables_);
+  read_points(file_, complain, tables_);
   check_tables(complain, tables_);
 }
 
@@ -1117,7 +1240,7 @@ void ModelFile::check_offsets() const {
     std::uint64_t previous = 0;
     for (std::uint64_t first = 0; first < rows; first += kReadBlock) {
       block.resize(std::min(kReadBlock, rows - first));
-      d.read_rows_into(first, block);
+      read_rows(dataset, first, std::span<std::uint64_t>(block));
       check_offsets_block(complain, dataset, block, first, rows, end, target, &previous);
     }
   };
@@ -1148,7 +1271,16 @@ std::uint64_t ModelFile::transport_entry_count(Receivers which) const {
 
 void ModelFile::read_offsets(const std::string& dataset, std::uint64_t first,
                              std::span<std::uint64_t> out) const {
-  file_.open_dataset(dataset).read_rows_into(first, out);
+  read_rows(dataset, first, out);
+}
+
+template <class T>
+void ModelFile::read_rows(const std::string& dataset, std::uint64_t first, std::span<T> out) const {
+  try {
+    file_.open_dataset(dataset).read_rows_into(first, out);
+  } catch (const h5::Error& e) {  // damaged chunks, rows the file does not have
+    refuse(e.what());
+  }
 }
 
 void ModelFile::read_sky_offsets(Receivers which, std::uint64_t first,
@@ -1173,11 +1305,13 @@ void ModelFile::read_sky_fields(Receivers which, std::uint64_t first, std::span<
   const Complaint complain(path_.string(), true);
   const std::string node_path = eq_path(which, "sky_node");
   const std::string monomial_path = eq_path(which, "sky_monomial");
-  file_.open_dataset(node_path).read_rows_into(first, node);
-  file_.open_dataset(monomial_path).read_rows_into(first, monomial);
-  file_.open_dataset(eq_path(which, "sky_fraction")).read_rows_into(first, fraction);
+  read_rows(node_path, first, node);
+  read_rows(monomial_path, first, monomial);
+  read_rows(eq_path(which, "sky_fraction"), first, fraction);
   check_below(complain, node_path, node, first, sky_node_count(layout_.sky_leaf_level),
               dome_nodes(layout_.sky_leaf_level));
+  check_values(complain, eq_path(which, "sky_fraction"), std::span<const float>(fraction), first, 1,
+               kFraction);
   check_below(complain, monomial_path, monomial, first, layout_.monomials, "monomials");
 }
 
@@ -1189,10 +1323,12 @@ void ModelFile::read_term_fields(Receivers which, std::uint64_t first,
   const Complaint complain(path_.string(), true);
   const std::string light_path = eq_path(which, "term_light");
   const std::string monomial_path = eq_path(which, "term_monomial");
-  file_.open_dataset(light_path).read_rows_into(first, light);
-  file_.open_dataset(monomial_path).read_rows_into(first, monomial);
-  file_.open_dataset(eq_path(which, "term_coefficient")).read_rows_into(first, coefficient);
+  read_rows(light_path, first, light);
+  read_rows(monomial_path, first, monomial);
+  read_rows(eq_path(which, "term_coefficient"), first, coefficient);
   check_below(complain, light_path, light, first, layout_.lights, "light variables");
+  check_values(complain, eq_path(which, "term_coefficient"), std::span<const float>(coefficient),
+               first, 3, kFinite);
   check_below(complain, monomial_path, monomial, first, layout_.monomials, "monomials");
 }
 
@@ -1244,11 +1380,13 @@ void ModelFile::read_transport(Receivers which, std::uint64_t first,
     target.resize(n);
     glazing.resize(n);
     factor.resize(3 * n);
-    file_.open_dataset(target_path).read_rows_into(first + done, target);
-    file_.open_dataset(glazing_path).read_rows_into(first + done, glazing);
-    file_.open_dataset(tr_path(which, "factor")).read_rows_into(first + done, factor);
+    read_rows(target_path, first + done, std::span<std::uint32_t>(target));
+    read_rows(glazing_path, first + done, std::span<std::uint32_t>(glazing));
+    read_rows(tr_path(which, "factor"), first + done, std::span<float>(factor));
     check_below(complain, target_path, target, first + done, layout_.patches, "patches");
     check_below(complain, glazing_path, glazing, first + done, layout_.monomials, "monomials");
+    check_values(complain, tr_path(which, "factor"), std::span<const float>(factor), first + done,
+                 3, kUnit);
     for (std::size_t i = 0; i < n; ++i) {
       TransportEntry& e = out[done + i];
       e.target = target[i];

@@ -17,6 +17,9 @@
 //                            per receiver set has ends_set (it writes the closing offset).
 //   5. mark_model_complete() the root attribute `complete = 1`, last, then commit the file.
 //
+// The file is created with h5::checksummed_file_access() (over the MPI-IO list in parallel):
+// readers refuse a file without checksummed metadata.
+//
 // write_model() is exactly that with one range covering everything. With an MPI-IO file
 // (precompute/h5_parallel.h) every call above is made by every rank, with a collective
 // transfer list as `xfer` and RowWriteOptions::block_rows = 0 (one write call per dataset,
@@ -42,7 +45,8 @@
 namespace ca {
 
 inline constexpr std::string_view kModelFormat = "colored-architecture-radiosity";
-inline constexpr int kModelFormatVersion = 1;
+// 2: HDF5 1.10 metadata (checksummed) and a Fletcher-32 checksum on every array.
+inline constexpr int kModelFormatVersion = 2;
 
 // The two receiver sets of the equations: /equations/patches and /equations/sensors.
 enum class Receivers { Patches, Sensors };
@@ -75,7 +79,7 @@ struct ModelLayout {
   std::uint64_t sensors = 0;
   int sky_leaf_level = 6;
   int transfer_level = 2;
-  int exact_bounces = 0;  // /equations attribute exact_bounces
+  int exact_bounces = 0;       // /equations attribute exact_bounces
   ReceiverLayout patch_rows;   // receivers == patches
   ReceiverLayout sensor_rows;  // receivers == sensors
   bool transport = true;
@@ -98,9 +102,10 @@ std::uint64_t sky_node_count(int leaf_level);
 // The sizes of `model` (its receiver rows as they are: a rank's share in a parallel run).
 ModelLayout model_layout(const Model& model, const ModelWriteOptions& options = {});
 
-// The whole file, serially: under path + ".tmp", renamed onto `path` only when everything,
-// `complete` last, is written. Throws h5::Error on I/O failure, InternalError (CA_CHECK) on
-// an inconsistent model; either way nothing is left at `path` (an older file there stays).
+// The whole file, serially: under a unique temporary beside `path` (unique_temp_path), renamed onto
+// `path` only when everything, `complete` last, is written. Throws h5::Error on I/O failure,
+// InternalError (CA_CHECK) on an inconsistent model; either way nothing is left at `path` (an older
+// file there stays).
 void write_model(const Model& model, const std::filesystem::path& path,
                  const ModelWriteOptions& options = {});
 
@@ -160,8 +165,9 @@ Model read_model(const std::filesystem::path& path);
 
 // An open, checked file whose big arrays are read in row ranges (hyperslabs), so the viewer
 // never holds the whole term array in memory. Move-only. Row reads: [first, first +
-// out.size()); rows past the end throw h5::Error naming the range and the dataset; indices
-// out of range throw InputError naming the file, the dataset and the row.
+// out.size()); rows past the end, damaged chunks (a failed decompression), indices out of
+// range and floats that are not finite or outside their range (docs/file-format.md, "What
+// readers check") throw InputError naming the file, the dataset and the row.
 class ModelFile {
  public:
   // Checks format, version, `complete`, every dataset's shape, the tables and every offsets
@@ -211,10 +217,14 @@ class ModelFile {
  private:
   void open_checked();
   void read_layout();
+  void check_storage(const h5::Dataset& d) const;
   void read_tables();
   void check_offsets() const;
   void read_offsets(const std::string& dataset, std::uint64_t first,
                     std::span<std::uint64_t> out) const;
+  // One hyperslab; an HDF5 failure becomes InputError naming the file.
+  template <class T>
+  void read_rows(const std::string& dataset, std::uint64_t first, std::span<T> out) const;
   [[noreturn]] void refuse(const std::string& message) const;
 
   std::filesystem::path path_;

@@ -1,5 +1,6 @@
 #include "precompute/model_writer.h"
 
+#include "common/atomic_write.h"
 #include "precompute/distribution.h"
 #include "precompute/h5_parallel.h"
 
@@ -37,7 +38,11 @@ void write_model_parallel(const Model& local, const std::filesystem::path& path,
     r.transport_entries = sum_over_ranks(comm, r.transport_entries);
   }
 
-  h5::AtomicFile out(path, h5::mpio_file_access(comm), rank_in(comm) == 0);
+  // One temporary for all ranks (the create is collective), unique to this job: rank 0 names it.
+  const std::filesystem::path temp =
+      broadcast(comm, rank_in(comm) == 0 ? unique_temp_path(path).string() : std::string());
+  h5::AtomicFile out(path, h5::checksummed_file_access(h5::mpio_file_access(comm)),
+                     rank_in(comm) == 0, temp);
   const h5::File& file = out.file();
   const h5::PropertyList xfer = h5::collective_transfer();
   RowWriteOptions rows;

@@ -3,16 +3,20 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
 
 #include "common/error.h"
+#include "tests/temp_files.h"
 
 namespace ca {
 namespace {
@@ -315,7 +319,8 @@ TEST_F(ModelFileTest, ReadingPastTheEndNamesTheDataset) {
   try {
     file.read_terms(Receivers::Patches, 2, terms);
     FAIL() << "read past the end";
-  } catch (const h5::Error& e) {
+  } catch (const InputError& e) {
+    EXPECT_TRUE(contains(e.what(), "room.h5")) << e.what();
     EXPECT_TRUE(contains(e.what(), "/equations/patches/term_light")) << e.what();
   }
 }
@@ -347,7 +352,7 @@ TEST_F(ModelFileTest, RangesWrittenSeparatelyEqualOneRange) {
   const fs::path p = path("ranges.h5");
   {
     const ModelLayout layout = model_layout(model);
-    h5::AtomicFile out(p);
+    h5::AtomicFile out(p, h5::checksummed_file_access());
     create_model_layout(out.file(), layout, {.chunk_rows = 16});
     write_model_tables(out.file(), layout, model);
     const RowWriteOptions blocks{.block_rows = 5};
@@ -382,10 +387,10 @@ TEST_F(ModelFileTest, RefusesFileWithoutComplete) {
 
 TEST_F(ModelFileTest, RefusesOtherVersionNamingBoth) {
   const fs::path p = written(small_model(), "room.h5");
-  h5::File::open(p, h5::Access::ReadWrite).set_attribute("format_version", std::int32_t{2});
+  h5::File::open(p, h5::Access::ReadWrite).set_attribute("format_version", std::int32_t{3});
   const std::string message = refusal(p);
+  EXPECT_TRUE(contains(message, "version 3")) << message;
   EXPECT_TRUE(contains(message, "version 2")) << message;
-  EXPECT_TRUE(contains(message, "version 1")) << message;
 }
 
 TEST_F(ModelFileTest, RefusesNonHdf5File) {
@@ -505,7 +510,7 @@ TEST_F(ModelFileTest, FailedWriteLeavesNoFile) {
     EXPECT_TRUE(contains(e.what(), "/equations/patches/term_monomial")) << e.what();
   }
   EXPECT_FALSE(fs::exists(p));
-  EXPECT_FALSE(fs::exists(path("room.h5.tmp")));
+  EXPECT_TRUE(test::leftover_temps(path("room.h5")).empty());
 }
 
 TEST_F(ModelFileTest, FailedWriteKeepsTheOlderFile) {
@@ -522,13 +527,13 @@ TEST_F(ModelFileTest, WriterDestroyedBeforeCommitLeavesNoFile) {
   const fs::path p = path("room.h5");
   {
     const ModelLayout layout = model_layout(model);
-    h5::AtomicFile out(p);
+    h5::AtomicFile out(p, h5::checksummed_file_access());
     create_model_layout(out.file(), layout);
     write_model_tables(out.file(), layout, model);
     mark_model_complete(out.file());
   }
   EXPECT_FALSE(fs::exists(p));
-  EXPECT_FALSE(fs::exists(path("room.h5.tmp")));
+  EXPECT_TRUE(test::leftover_temps(path("room.h5")).empty());
 }
 
 TEST_F(ModelFileTest, SameModelGivesIdenticalBytes) {
@@ -556,6 +561,186 @@ TEST_F(ModelFileTest, ObjectsCarryNoTimestamps) {
   ASSERT_GE(H5Ovisit2(f.id(), H5_INDEX_NAME, H5_ITER_INC, visit, &counts, H5O_INFO_TIME), 0);
   EXPECT_GT(objects, 50);
   EXPECT_EQ(timed, 0);
+}
+
+// --- untrusted files: damaged values, sizes and bytes ---------------------------------------
+
+// A float dataset, its row width, and values it must refuse besides NaN and infinity.
+struct FloatField {
+  const char* dataset;
+  std::size_t width;
+  std::vector<double> out_of_range;
+};
+
+const std::vector<FloatField>& float_fields() {
+  static const std::vector<FloatField> fields = {
+      {"/geometry/vertices", 3, {1e9, -2e7}},
+      {"/geometry/patch_area", 1, {0, -0.5}},
+      {"/geometry/patch_normal", 3, {2, -1.5}},
+      {"/geometry/patch_centroid", 3, {3e7}},
+      {"/materials/reflectance", 3, {1.5, -0.01}},
+      {"/materials/transmittance", 1, {1.01, -1}},
+      {"/materials/exitance", 3, {-1}},
+      {"/materials/area_m2", 1, {-2}},
+      {"/point_lights/position", 3, {-1e8}},
+      {"/point_lights/flux_lm", 1, {-800}},
+      {"/point_lights/colour", 3, {-0.5}},
+      {"/sensors/position", 3, {5e7}},
+      {"/sensors/normal", 3, {0.5, 3}},
+      {"/equations/patches/sky_fraction", 1, {0, 1.25, -0.5}},
+      {"/equations/sensors/sky_fraction", 1, {0, 2}},
+      {"/equations/patches/term_coefficient", 3, {}},
+      {"/equations/sensors/term_coefficient", 3, {}},
+      {"/transport/patches/factor", 3, {1.5, -0.1}},
+      {"/transport/sensors/factor", 3, {-1}},
+  };
+  return fields;
+}
+
+// Overwrites row 0 of `dataset` with `value` in every column.
+void poke(const fs::path& p, const FloatField& field, double value) {
+  h5::File f = h5::File::open(p, h5::Access::ReadWrite);
+  h5::Dataset d = f.open_dataset(field.dataset);
+  const std::string type = h5::type_name(d.stored_type().id());
+  if (type == "float32")
+    d.write_rows(0, std::vector<float>(field.width, static_cast<float>(value)));
+  else
+    d.write_rows(0, std::vector<double>(field.width, value));
+}
+
+TEST_F(ModelFileTest, NotFiniteFloatsAreRefusedNamingTheDataset) {
+  const double kNaN = std::numeric_limits<double>::quiet_NaN();
+  const double kInf = std::numeric_limits<double>::infinity();
+  for (const FloatField& field : float_fields()) {
+    for (const double bad : {kNaN, kInf, -kInf}) {
+      const fs::path p = written(small_model(), "room.h5");
+      poke(p, field, bad);
+      const std::string message = refusal(p);
+      EXPECT_TRUE(contains(message, std::string(field.dataset) + ": row 0")) << message;
+      EXPECT_TRUE(contains(message, "finite")) << message;
+    }
+  }
+}
+
+TEST_F(ModelFileTest, FloatsOutsideTheirRangeAreRefusedNamingTheDataset) {
+  int cases = 0;
+  for (const FloatField& field : float_fields()) {
+    for (const double bad : field.out_of_range) {
+      const fs::path p = written(small_model(), "room.h5");
+      poke(p, field, bad);
+      const std::string message = refusal(p);
+      EXPECT_TRUE(contains(message, std::string(field.dataset) + ": row 0")) << message;
+      ++cases;
+    }
+  }
+  EXPECT_GT(cases, 25);
+}
+
+TEST_F(ModelFileTest, StreamedRowsWithNaNAreRefused) {
+  const fs::path p = written(small_model(), "room.h5");
+  poke(p, {"/equations/patches/term_coefficient", 3, {}}, std::numeric_limits<double>::quiet_NaN());
+  const ModelFile file(p);  // the tables are fine; the row is refused when it is read
+  std::vector<Term> terms(2);
+  EXPECT_THROW(file.read_terms(Receivers::Patches, 0, terms), InputError);
+  std::vector<std::uint32_t> light(1), monomial(1);
+  std::vector<float> coefficient(3);
+  EXPECT_THROW(file.read_term_fields(Receivers::Patches, 0, light, monomial, coefficient),
+               InputError);
+  terms.resize(1);
+  EXPECT_NO_THROW(file.read_terms(Receivers::Patches, 1, terms));
+}
+
+TEST_F(ModelFileTest, SiteValuesOutsideTheirRangeAreRefused) {
+  const std::vector<std::pair<const char*, double>> cases = {
+      {"latitude", 91},
+      {"longitude", std::numeric_limits<double>::quiet_NaN()},
+      {"timezone", 30},
+      {"ground_reflectance", 1.2},
+      {"elevation", std::numeric_limits<double>::infinity()}};
+  for (const auto& [name, value] : cases) {
+    const fs::path p = written(small_model(), "room.h5");
+    h5::File::open(p, h5::Access::ReadWrite).open_group("/site").set_attribute(name, value);
+    const std::string message = refusal(p);
+    EXPECT_TRUE(contains(message, std::string("/site ") + name)) << message;
+  }
+}
+
+// Replaces `dataset` by a chunked one of `rows` rows (same type and row width) that stores
+// nothing: a file whose dimensions claim data it does not hold.
+void replace_with_unstored(const h5::File& f, const std::string& dataset, hsize_t rows) {
+  std::vector<hsize_t> dims;
+  hid_t type = H5I_INVALID_HID;
+  {
+    const h5::Dataset old = f.open_dataset(dataset);
+    dims = old.shape();
+    type = H5Tcopy(old.stored_type().id());
+  }
+  dims[0] = rows;
+  std::vector<hsize_t> chunk = dims;
+  chunk[0] = 1024;
+  ASSERT_GE(H5Ldelete(f.id(), dataset.c_str(), H5P_DEFAULT), 0);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  ASSERT_GE(H5Pset_chunk(dcpl, static_cast<int>(chunk.size()), chunk.data()), 0);
+  ASSERT_GE(H5Pset_deflate(dcpl, 4), 0);
+  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
+  const hid_t d = H5Dcreate2(f.id(), dataset.c_str(), type, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  H5Dclose(d);
+  H5Tclose(type);
+  H5Sclose(space);
+  H5Pclose(dcpl);
+}
+
+// Dimensions that claim far more data than the file stores are refused before reading.
+TEST_F(ModelFileTest, HugeDimensionsAreRefusedBeforeAllocating) {
+  for (const hsize_t rows : {hsize_t(1) << 24, hsize_t(1) << 34}) {
+    const fs::path p = written(big_model(300), "big.h5");
+    {
+      const h5::File f = h5::File::open(p, h5::Access::ReadWrite);
+      for (const char* field : {"term_light", "term_monomial", "term_coefficient"})
+        replace_with_unstored(f, std::string("/equations/patches/") + field, rows);
+    }
+    const std::string message = refusal(p);
+    EXPECT_TRUE(contains(message, "/equations/patches/term_")) << message;
+    EXPECT_TRUE(contains(message, "MiB")) << message;
+  }
+}
+
+// Every byte position of a small file, flipped: the reader either refuses the file with
+// InputError or reads values that pass every check; it never crashes or throws anything else.
+TEST_F(ModelFileTest, FlippedBytesAreRefusedOrHarmless) {
+  for (const bool compressed : {true, false}) {
+    ModelWriteOptions options;
+    if (!compressed) options.deflate_level = -1;
+    const fs::path original = written(big_model(60), "clean.h5", options);
+    const std::string bytes = read_bytes(original);
+    ASSERT_GT(bytes.size(), 1000u);
+    const fs::path p = path("damaged.h5");
+    int refused = 0, read = 0;
+    const std::size_t step = std::max<std::size_t>(1, bytes.size() / 700);
+    for (std::size_t at = 0; at < bytes.size(); at += step) {
+      for (const int mask : {0x01, 0x80, 0xff}) {
+        std::string damaged = bytes;
+        damaged[at] = static_cast<char>(damaged[at] ^ mask);
+        std::ofstream(p, std::ios::binary) << damaged;
+        try {
+          const Model m = read_model(p);
+          for (const Term& t : m.equations.patches.terms)
+            for (const float c : t.coefficient) ASSERT_TRUE(std::isfinite(c)) << "byte " << at;
+          ++read;
+        } catch (const InputError& e) {
+          EXPECT_TRUE(contains(e.what(), p.string())) << e.what();
+          ++refused;
+        } catch (const std::exception& e) {
+          ADD_FAILURE() << "byte " << at << " mask " << int(mask)
+                        << ": not an InputError: " << e.what();
+        }
+      }
+    }
+    EXPECT_GT(refused, 0);
+    std::printf("%s: %d refused, %d read with every check passed\n",
+                compressed ? "compressed" : "uncompressed", refused, read);
+  }
 }
 
 }  // namespace
