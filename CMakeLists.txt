@@ -30,6 +30,18 @@ if(CA_SANITIZE)
   add_link_options(-fsanitize=${CA_SANITIZE})
 endif()
 
+# Fuzzing (fuzz/): CA_FUZZ=ON with clang instruments everything for libFuzzer, with ASan and
+# UBSan, and builds the fuzz-* executables.
+option(CA_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(CA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CA_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings live in one INTERFACE target so every project target gets the same set.
 add_library(ca_warnings INTERFACE)
 target_compile_options(ca_warnings INTERFACE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
@@ -73,6 +85,7 @@ if(CA_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  add_subdirectory(fuzz)
 endif()
 if(CA_BUILD_BENCH)
   add_subdirectory(bench)

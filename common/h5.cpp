@@ -799,10 +799,29 @@ void Dataset::write_text(std::string_view text, const PropertyList& xfer) const 
 
 // --- atomic files -------------------------------------------------------------------------
 
+namespace {
+
+// The caller's temporary, or a unique one beside the final path. An MPI-IO file needs one
+// shared by every rank (each would pick a different unique name and the create would hang).
+std::filesystem::path temporary_for(const std::filesystem::path& final_path,
+                                    std::filesystem::path temp_path, const PropertyList& fapl) {
+  if (!temp_path.empty()) return temp_path;
+#ifdef H5_HAVE_PARALLEL
+  if (H5Pget_driver(fapl.id()) == H5FD_MPIO)
+    throw Error("AtomicFile " + final_path.string() +
+                ": an MPI-IO file needs a temporary path shared by every rank");
+#else
+  (void)fapl;
+#endif
+  return unique_temp_path(final_path);
+}
+
+}  // namespace
+
 AtomicFile::AtomicFile(std::filesystem::path final_path, const PropertyList& fapl, bool owner,
                        std::filesystem::path temp_path)
     : final_path_(std::move(final_path)),
-      temp_path_(temp_path.empty() ? unique_temp_path(final_path_) : std::move(temp_path)),
+      temp_path_(temporary_for(final_path_, std::move(temp_path), fapl)),
       owner_(owner) {
   file_ = File::create(temp_path_, fapl);
 }

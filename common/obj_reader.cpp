@@ -281,7 +281,7 @@ class ObjParser {
     const long long so_far = static_cast<long long>(model_.positions.size());
     if (index == 0) throw InputError(loc, "face refers to vertex 0; OBJ indices start at 1");
     if (index < 0) {
-      if (-index > so_far) {
+      if (index < -so_far) {  // not -index > so_far: -LLONG_MIN overflows
         throw InputError(loc, "face refers to vertex " + std::to_string(index) + ", but only " +
                                   std::to_string(so_far) + " vertices precede it");
       }

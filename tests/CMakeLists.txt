@@ -200,7 +200,7 @@ ca_exit_code_test(ca-view @BAD_H5@ --headless --screenshot ${PROJECT_BINARY_DIR}
 if(CA_BUILD_BENCH)
   ca_exit_code_test(bench-eval-error @BAD_H5@)
   ca_exit_code_test(bench-viewer-latency @BAD_H5@)
-  ca_exit_code_test(bench-form-factors --rays 0)
+  ca_exit_code_test(bench-form-factors --bogus-alone --rays 0)
   ca_exit_code_test(bench-tradeoff --precompute ${PROJECT_BINARY_DIR}/no-such-tool --quick --out
                     ${PROJECT_BINARY_DIR}/test-output/exit-codes/tradeoff)
 endif()

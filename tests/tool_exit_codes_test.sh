@@ -1,12 +1,20 @@
 #!/usr/bin/env bash
 # One way out of every tool: --help exits 0 with the help on stdout; an unknown flag and bad
 # input exit 1 with one message that starts with the tool's name.
-# Usage: tool_exit_codes_test.sh NAME EXECUTABLE WORK_DIR [BAD INPUT ARGS...]
+# Usage: tool_exit_codes_test.sh NAME EXECUTABLE WORK_DIR [--bogus-alone] [BAD INPUT ARGS...]
+# The bogus flag is given with the bad-input arguments (so that required flags are there and
+# the flag itself is what is wrong), or alone with --bogus-alone (for bad input that CLI11
+# itself refuses while parsing).
 # In the bad-input arguments @BAD_H5@ is a file that is not HDF5 and @BAD_JSON@ a scene.json
 # that is not JSON (both written into WORK_DIR).
 set -uo pipefail
 name=$1 exe=$2 work=$3
 shift 3
+alone=0
+if [[ ${1:-} == --bogus-alone ]]; then
+  alone=1
+  shift
+fi
 mkdir -p "$work"
 printf 'not an HDF5 file\n' > "$work/bad.h5"
 printf '{"geometry": "room.obj",\n "materials": [\n' > "$work/bad.json"
@@ -39,7 +47,11 @@ expect() {
 }
 
 expect help 0 stdout '(Usage|OPTIONS|Options)' -- --help
-expect bogus-flag 1 stderr "^$name: .*--bogus" -- --bogus
+if ((alone)); then
+  expect bogus-flag 1 stderr "^$name: .*--bogus" -- --bogus
+else
+  expect bogus-flag 1 stderr "^$name: .*--bogus" -- "${bad[@]}" --bogus
+fi
 if ((${#bad[@]})); then
   expect bad-input 1 stderr "^$name: " -- "${bad[@]}"
   # one message: a single line that names the tool (warnings aside)

@@ -596,6 +596,17 @@ TEST_F(SceneTest, RelativeIndexBeforeFirstVertexIsAnError) {
   expect_error({"room.obj:3: face refers to vertex -3, but only 2 vertices precede it"});
 }
 
+// The most negative 64-bit index: its negation overflows, so it must not be negated.
+TEST_F(SceneTest, MostNegativeRelativeIndexIsAnErrorNotAnOverflow) {
+  for (const char* index : {"-9223372036854775808", "-9223372036854775807", "-4294967296"}) {
+    write_scene("", std::string("v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 ") + index + "\n");
+    expect_error({std::string("room.obj:4: face refers to vertex ") + index +
+                  ", but only 3 vertices precede it"});
+  }
+  write_scene("", "v 0 0 0\nv 1 0 0\nf 1 2 -9223372036854775809\n");  // beyond 64 bits
+  expect_error({"room.obj:3: face vertex \"-9223372036854775809\" is not a vertex index"});
+}
+
 TEST_F(SceneTest, FaceWithTwoVerticesIsAnError) {
   write_scene("", "v 0 0 0\nv 1 0 0\nf 1 2\n");
   expect_error({"room.obj:3: face has 2 vertices; a face needs at least 3"});

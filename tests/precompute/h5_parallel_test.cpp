@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_write.h"
+#include "precompute/distribution.h"
 #include "tests/temp_files.h"
 
 namespace ca::h5 {
@@ -77,6 +79,11 @@ std::vector<T> concatenation(hsize_t width) {
   return v;
 }
 
+// One temporary for every rank (AtomicFile's unique default differs between processes).
+fs::path shared_temp(const fs::path& out) {
+  return fs::path(broadcast(MPI_COMM_WORLD, rank() == 0 ? unique_temp_path(out).string() : ""));
+}
+
 TEST_F(H5Parallel, BlockLayoutIsExclusivePrefixSum) {
   const Block b = block_layout(MPI_COMM_WORLD, static_cast<hsize_t>(3 + 5 * rank()));
   hsize_t before = 0;
@@ -90,10 +97,18 @@ TEST_F(H5Parallel, BlockLayoutIsExclusivePrefixSum) {
   EXPECT_EQ(b.total, total);
 }
 
+// Without a shared temporary every rank would create a different file (and hang): refused.
+TEST_F(H5Parallel, AtomicFileNeedsASharedTemporary) {
+  const fs::path out = dir_ / "no-temp.h5";
+  EXPECT_THROW(AtomicFile(out, mpio_file_access(MPI_COMM_WORLD), rank() == 0), Error);
+  barrier();
+  EXPECT_TRUE(test::leftover_temps(out).empty());
+}
+
 TEST_F(H5Parallel, BlocksOfDifferentSizesConcatenateInRankOrder) {
   const fs::path out = dir_ / "blocks.h5";
   {
-    AtomicFile writer(out, mpio_file_access(MPI_COMM_WORLD), rank() == 0);
+    AtomicFile writer(out, mpio_file_access(MPI_COMM_WORLD), rank() == 0, shared_temp(out));
     write_blocks(writer.file(), "terms/coefficients", local_block<std::uint64_t>(1),
                  MPI_COMM_WORLD);
     write_row_blocks(writer.file(), "geometry/vertices", local_block<double>(3), 3, MPI_COMM_WORLD);

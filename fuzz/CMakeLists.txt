@@ -1,0 +1,21 @@
+# Fuzz targets (docs: fuzz/README.md). Every build makes replay-NAME (the target + replay_main)
+# and CTest replays the committed corpus and crashes through it; with CA_FUZZ=ON (clang) the
+# build also makes fuzz-NAME, the libFuzzer executable that fuzz/run.sh runs.
+function(ca_fuzz_target name)
+  add_executable(replay-${name} replay_main.cpp ${name}_fuzz.cpp)
+  target_link_libraries(replay-${name} PRIVATE ca_common ca_warnings)
+  add_test(NAME fuzz_replay.${name}
+    COMMAND replay-${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
+            ${CMAKE_CURRENT_SOURCE_DIR}/crashes/${name})
+  set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 300)
+  if(CA_FUZZ)
+    add_executable(fuzz-${name} ${name}_fuzz.cpp)
+    target_link_libraries(fuzz-${name} PRIVATE ca_common ca_warnings)
+    target_link_options(fuzz-${name} PRIVATE -fsanitize=fuzzer)
+  endif()
+endfunction()
+
+ca_fuzz_target(obj)
+ca_fuzz_target(scene)
+ca_fuzz_target(variant)
+ca_fuzz_target(model_file)
