@@ -113,7 +113,8 @@ int run(int argc, char** argv) {
   }
 
   // Stage 2: the precompute and the file. A rank that fails here leaves the others inside
-  // a collective: it prints and aborts the job, which leaves at most OUT.h5.tmp.
+  // a collective: it prints and aborts the job, which leaves at most its temporary
+  // (OUT.h5.tmp.PID.RANDOM).
   try {
     if (request.dry_run) {
       if (rank != 0) return 0;
