@@ -80,6 +80,13 @@ JsonDocument::JsonDocument(std::string file, std::string text)
 }
 
 void JsonDocument::parse() {
+  // A NUL byte ends the text for the parser, but not for the locator below: refuse it.
+  if (const std::size_t nul = text_.find('\0'); nul != std::string::npos) {
+    const TextPosition pos = text_position(text_, nul);
+    throw InputError(FileLoc{file_, pos.line}, "malformed JSON at column " +
+                                                   std::to_string(pos.column) +
+                                                   ": a NUL byte (this is not a text file)");
+  }
   try {
     json_ = Json::parse(text_);
   } catch (const Json::parse_error& e) {
@@ -98,7 +105,11 @@ void JsonDocument::parse() {
     }
     throw InputError(FileLoc{file_, line}, "malformed JSON: " + parse_error_reason(what));
   }
-  locator_.emplace(text_, &decode_key);
+  try {
+    locator_.emplace(text_, &decode_key);
+  } catch (const Json::exception& e) {  // a key the parser took but the locator cannot decode
+    throw InputError(FileLoc{file_}, "malformed JSON: " + parse_error_reason(e.what()));
+  }
   if (!locator_->duplicates().empty()) {
     const JsonLocator::Duplicate& d = locator_->duplicates().front();
     throw InputError(FileLoc{file_, d.line},

@@ -43,6 +43,18 @@ TEST(JsonDocument, MalformedJsonGivesLineAndColumn) {
   EXPECT_NE(m.find("s.json:2: malformed JSON at column 11"), std::string::npos) << m;
 }
 
+// Found by the variant fuzz target (fuzz/crashes/variant): a NUL ended the parse early and the
+// key locator then met text the parser never saw, and threw past the reader.
+TEST(JsonDocument, NulByteIsMalformedJsonNotACrash) {
+  for (const std::string& text :
+       {std::string("40111\0\0{\"a\n\": 1}", 15), std::string("{\"a\": 1}\0", 9),
+        std::string("{\"x\": \"y\0z\"}", 13)}) {
+    const std::string m = message_of([&] { JsonDocument("v.json", text); });
+    EXPECT_EQ(m.rfind("v.json:1: malformed JSON at column ", 0), 0u) << m;
+    EXPECT_NE(m.find("NUL"), std::string::npos) << m;
+  }
+}
+
 TEST(JsonDocument, DuplicateKeyIsAnError) {
   const std::string m = message_of([] { JsonDocument("s.json", "{\"a\": 1,\n \"a\": 2}"); });
   EXPECT_NE(m.find("s.json:2: field \"a\" appears twice (first at line 1)"), std::string::npos)
