@@ -13,6 +13,35 @@ option(CA_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(CA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CA_BUILD_BENCH "Build the benchmarks" ON)
 
+# Sanitizers for the whole build: CA_SANITIZE=address,undefined or CA_SANITIZE=thread (a
+# separate build folder; see .ci/run). Every finding aborts the program (no recovery).
+set(CA_SANITIZE "" CACHE STRING "Sanitizers: address,undefined | thread | empty for none")
+if(CA_SANITIZE)
+  string(REPLACE "," ";" ca_sanitizers "${CA_SANITIZE}")
+  foreach(s IN LISTS ca_sanitizers)
+    if(NOT s MATCHES "^(address|undefined|thread|leak)$")
+      message(FATAL_ERROR "CA_SANITIZE: unknown sanitizer '${s}' (address, undefined, thread, leak)")
+    endif()
+  endforeach()
+  if("thread" IN_LIST ca_sanitizers AND "address" IN_LIST ca_sanitizers)
+    message(FATAL_ERROR "CA_SANITIZE: thread and address cannot be combined")
+  endif()
+  add_compile_options(-fsanitize=${CA_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${CA_SANITIZE})
+endif()
+
+# Fuzzing (fuzz/): CA_FUZZ=ON with clang instruments everything for libFuzzer, with ASan and
+# UBSan, and builds the fuzz-* executables.
+option(CA_FUZZ "Build the libFuzzer targets (clang only)" OFF)
+if(CA_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CA_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_C_COMPILER=clang-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # Warnings live in one INTERFACE target so every project target gets the same set.
 add_library(ca_warnings INTERFACE)
 target_compile_options(ca_warnings INTERFACE -Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
@@ -57,8 +86,8 @@ if(CA_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  add_subdirectory(fuzz)
 endif()
 if(CA_BUILD_BENCH)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()

@@ -2,8 +2,10 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/error.h"
+#include "common/tool_main.h"
 #include "viewer/colour_card.h"
 #include "viewer/gl.h"
 #include "viewer/headless.h"
@@ -90,87 +92,81 @@ int main(int argc, char** argv) {
   app.add_option(
       "--projector-monitor", projector_monitor,
       "in the window: show the projector output full screen on this monitor (0, 1, ...)");
-  CLI11_PARSE(app, argc, argv);
-  try {
-    ca::parse_size(size, &request.width, &request.height);
-    request.render.display = ca::parse_display_mode(display);
-    if (projector_scale != "fit") {
-      try {
-        projector.settings.scale = std::stod(projector_scale);
-      } catch (const std::exception&) {
-        throw ca::InputError("--projector-scale: expected a number or fit, got \"" +
-                             projector_scale + "\"");
+  return ca::tool_main("ca-view", app, argc, argv, [&] {
+    try {
+      ca::parse_size(size, &request.width, &request.height);
+      request.render.display = ca::parse_display_mode(display);
+      if (projector_scale != "fit") {
+        try {
+          projector.settings.scale = std::stod(projector_scale);
+        } catch (const std::exception&) {
+          throw ca::InputError("--projector-scale: expected a number or fit, got \"" +
+                               projector_scale + "\"");
+        }
       }
-    }
-    if (!headless) {
-      ca::WindowOptions window;
-      window.file = request.file;
-      window.eval = request.eval;
-      window.script = script;
-      window.width = request.width;
-      window.height = request.height;
-      window.debug = debug;
-      window.evaluator = ca::parse_evaluator_choice(evaluator);
-      window.projector_calibration = projector.calibration;
-      window.projector_surface = projector.surface;
-      window.projector_settings = projector.settings;
-      window.projector_monitor = projector_monitor;
-      return ca::run_window_app(window, std::cerr);
-    }
-    if (!script.empty()) {
-      if (!request.png.empty())
+      if (!headless) {
+        ca::WindowOptions window;
+        window.file = request.file;
+        window.eval = request.eval;
+        window.script = script;
+        window.width = request.width;
+        window.height = request.height;
+        window.debug = debug;
+        window.evaluator = ca::parse_evaluator_choice(evaluator);
+        window.projector_calibration = projector.calibration;
+        window.projector_surface = projector.surface;
+        window.projector_settings = projector.settings;
+        window.projector_monitor = projector_monitor;
+        return ca::run_window_app(window, std::cerr);
+      }
+      if (!script.empty()) {
+        if (!request.png.empty())
+          throw ca::InputError(
+              "--script and --screenshot exclude each other (a script has its own screenshot "
+              "command)");
+        ca::run_headless_script(request.file, request.eval, script, request.width, request.height,
+                                std::cout, ca::parse_evaluator_choice(evaluator));
+        return ca::kExitOk;
+      }
+      request.view.kind = ca::parse_view_kind(view);
+      if (!camera.empty()) request.view.eye = ca::parse_point(camera, "--camera");
+      if (!target.empty()) request.view.target = ca::parse_point(target, "--target");
+      request.render.shading = flat ? ca::Shading::Flat : ca::Shading::Smooth;
+      request.render.quantity = ca::parse_display_quantity(quantity);
+      request.render.exposure = ca::ExposureSetting::parse(exposure);
+      request.render.legend = !no_legend;
+      if (!range.empty()) {
+        double lo = 0, hi = 0;
+        char comma = 0;
+        std::stringstream s(range);
+        if (!(s >> lo >> comma >> hi) || comma != ',' || !s.eof())
+          throw ca::InputError("--false-range: expected LO,HI, got \"" + range + "\"");
+        request.render.false_lo = lo;
+        request.render.false_hi = hi;
+      }
+      if (!projector.calibration.empty()) {
+        if (projector.png.empty())
+          throw ca::InputError("--projector with --headless needs --projector-out image.png");
+        projector.file = request.file;
+        projector.eval = request.eval;
+        projector.settings.shading = request.render.shading;
+        projector.settings.exposure = request.render.exposure;
+        projector.settings.display = request.render.display;
+        ca::render_projector_image(projector, &std::cerr);
+        return ca::kExitOk;
+      }
+      if (!card.pdf.empty() || !card.png.empty()) {
+        ca::render_colour_card(request, card, &std::cerr);
+        return ca::kExitOk;
+      }
+      if (request.png.empty() && request.hdr.empty())
         throw ca::InputError(
-            "--script and --screenshot exclude each other (a script has its own screenshot "
-            "command)");
-      ca::run_headless_script(request.file, request.eval, script, request.width, request.height,
-                              std::cout, ca::parse_evaluator_choice(evaluator));
-      return 0;
+            "--headless needs --screenshot out.png, --hdr out.hdr, --script FILE, "
+            "--card-pdf/--card-png or --projector");
+      ca::render_screenshot(request, &std::cerr);
+      return ca::kExitOk;
+    } catch (const ca::gl::GlError& e) {
+      throw std::runtime_error(std::string("OpenGL: ") + e.what());  // exit 2, named
     }
-    request.view.kind = ca::parse_view_kind(view);
-    if (!camera.empty()) request.view.eye = ca::parse_point(camera, "--camera");
-    if (!target.empty()) request.view.target = ca::parse_point(target, "--target");
-    request.render.shading = flat ? ca::Shading::Flat : ca::Shading::Smooth;
-    request.render.quantity = ca::parse_display_quantity(quantity);
-    request.render.exposure = ca::ExposureSetting::parse(exposure);
-    request.render.legend = !no_legend;
-    if (!range.empty()) {
-      double lo = 0, hi = 0;
-      char comma = 0;
-      std::stringstream s(range);
-      if (!(s >> lo >> comma >> hi) || comma != ',' || !s.eof())
-        throw ca::InputError("--false-range: expected LO,HI, got \"" + range + "\"");
-      request.render.false_lo = lo;
-      request.render.false_hi = hi;
-    }
-    if (!projector.calibration.empty()) {
-      if (projector.png.empty())
-        throw ca::InputError("--projector with --headless needs --projector-out image.png");
-      projector.file = request.file;
-      projector.eval = request.eval;
-      projector.settings.shading = request.render.shading;
-      projector.settings.exposure = request.render.exposure;
-      projector.settings.display = request.render.display;
-      ca::render_projector_image(projector, &std::cerr);
-      return 0;
-    }
-    if (!card.pdf.empty() || !card.png.empty()) {
-      ca::render_colour_card(request, card, &std::cerr);
-      return 0;
-    }
-    if (request.png.empty() && request.hdr.empty())
-      throw ca::InputError(
-          "--headless needs --screenshot out.png, --hdr out.hdr, --script FILE, "
-          "--card-pdf/--card-png or --projector");
-    ca::render_screenshot(request, &std::cerr);
-    return 0;
-  } catch (const ca::InputError& e) {
-    std::cerr << "ca-view: " << e.what() << "\n";
-    return 1;
-  } catch (const ca::gl::GlError& e) {
-    std::cerr << "ca-view: OpenGL: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "ca-view: error: " << e.what() << "\n";
-    return 2;
-  }
+  });
 }
