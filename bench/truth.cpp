@@ -15,6 +15,7 @@
 #include "bench/truth_compare.h"
 #include "common/error.h"
 #include "common/sun.h"
+#include "common/tool_main.h"
 #include "common/variant.h"
 #include "precompute/precompute.h"
 
@@ -152,8 +153,7 @@ int main(int argc, char** argv) {
   CLI::App app{"Physical error of the presets against ca-pathtrace (docs/pathtrace.md)."};
   Options o;
   o.add_flags(app);
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return ca::tool_main("bench-truth", app, argc, argv, [&] {
     std::string md = kTableHeader;
     std::cout << kTableHeader;
     for (const std::string& name : o.scenes) {
@@ -176,9 +176,6 @@ int main(int argc, char** argv) {
         "|---|---|---|---|\n" +
         bias_rows;
     if (!o.out_md.empty()) std::ofstream(o.out_md) << md;
-    return 0;
-  } catch (const ca::InputError& e) {
-    std::cerr << "bench-truth: " << e.what() << "\n";
-    return 1;
-  }
+    return ca::kExitOk;
+  });
 }

@@ -36,7 +36,6 @@ add_library(ca_pathtrace STATIC
   pathtrace/integrator.cpp
   pathtrace/point_estimates.cpp
   pathtrace/camera.cpp
-  pathtrace/image_writer.cpp
   pathtrace/tables.cpp
   pathtrace/render.cpp
   pathtrace/request.cpp
@@ -44,6 +43,6 @@ add_library(ca_pathtrace STATIC
 target_include_directories(ca_pathtrace PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_pathtrace
   PUBLIC ca_precompute
-  PRIVATE ca_warnings OpenEXR::OpenEXR CLI11::CLI11)
+  PRIVATE ca_warnings CLI11::CLI11)
 add_executable(ca-pathtrace cmd/ca-pathtrace.cpp)
 target_link_libraries(ca-pathtrace PRIVATE ca_pathtrace ca_warnings CLI11::CLI11)

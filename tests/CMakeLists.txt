@@ -231,10 +231,12 @@ ca_exit_code_test(ca-sky --type 16 --sun 30,180)
 ca_exit_code_test(ca-examples ${PROJECT_BINARY_DIR}/test-output/exit-codes/examples
                   --cornell-source ${PROJECT_BINARY_DIR}/no-such-folder)
 ca_exit_code_test(ca-view @BAD_H5@ --headless --screenshot ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.png)
+ca_exit_code_test(ca-pathtrace @BAD_JSON@ --sensors ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.csv)
 if(CA_BUILD_BENCH)
   ca_exit_code_test(bench-eval-error @BAD_H5@)
   ca_exit_code_test(bench-viewer-latency @BAD_H5@)
   ca_exit_code_test(bench-form-factors --bogus-alone --rays 0)
+  ca_exit_code_test(bench-truth --scenes no-such-scene)
   ca_exit_code_test(bench-tradeoff --precompute ${PROJECT_BINARY_DIR}/no-such-tool --quick --out
                     ${PROJECT_BINARY_DIR}/test-output/exit-codes/tradeoff)
 endif()

@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "common/error.h"
+#include "common/tool_main.h"
 #include "precompute/pathtrace/request.h"
 
 int main(int argc, char** argv) {
@@ -11,15 +11,8 @@ int main(int argc, char** argv) {
       "and images, to a target standard error."};
   ca::pathtrace::PathTraceRequest request;
   request.add_flags(app);
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return ca::tool_main("ca-pathtrace", app, argc, argv, [&] {
     ca::pathtrace::run_pathtrace(request, std::cout, &std::cerr);
-    return 0;
-  } catch (const ca::InputError& e) {
-    std::cerr << "ca-pathtrace: " << e.what() << "\n";
-    return 1;
-  } catch (const std::exception& e) {
-    std::cerr << "ca-pathtrace: error: " << e.what() << "\n";
-    return 2;
-  }
+    return ca::kExitOk;
+  });
 }

@@ -32,13 +32,13 @@ std::vector<PointEstimate> estimate_probes(const Integrator& integrator,
       settings, "probes", log);
 }
 
-LinearImage render_image(const Integrator& integrator, const PinholeCamera& camera,
-                         const ImageSettings& settings, std::ostream* log) {
+HdrImage render_image(const Integrator& integrator, const PinholeCamera& camera,
+                      const ImageSettings& settings, std::ostream* log) {
   CA_CHECK(settings.width > 0 && settings.height > 0 && settings.samples_per_pixel > 0);
-  LinearImage image;
+  HdrImage image;
   image.width = settings.width;
   image.height = settings.height;
-  image.pixels.resize(static_cast<std::size_t>(image.width) * image.height);
+  image.rgb.resize(3 * static_cast<std::size_t>(image.width) * image.height);
   Progress bar("image", image.height, "rows", log);
   std::mutex progress_mutex;
   std::int64_t rows_done = 0;
@@ -56,7 +56,8 @@ LinearImage render_image(const Integrator& integrator, const PinholeCamera& came
               const CameraRay r = camera.ray(x + jitter.x, static_cast<double>(y) + jitter.y);
               sum += integrator.camera_radiance(r.origin, r.direction, s);
             }
-            image.pixels[index] = sum / settings.samples_per_pixel;
+            const Rgb mean = sum / settings.samples_per_pixel;
+            for (int c = 0; c < 3; ++c) image.rgb[3 * index + c] = static_cast<float>(mean[c]);
           }
           const std::lock_guard<std::mutex> lock(progress_mutex);
           bar.update(++rows_done);

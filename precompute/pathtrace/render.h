@@ -4,9 +4,9 @@
 #include <iosfwd>
 #include <vector>
 
+#include "common/hdr_image.h"
 #include "common/scene.h"
 #include "precompute/pathtrace/camera.h"
-#include "precompute/pathtrace/image_writer.h"
 #include "precompute/pathtrace/integrator.h"
 #include "precompute/pathtrace/point_estimates.h"
 #include "precompute/pathtrace/tables.h"
@@ -32,7 +32,7 @@ struct ImageSettings {
 };
 
 // Radiance (cd/m² per channel) per pixel, averaged over the pixel's jittered samples.
-LinearImage render_image(const Integrator& integrator, const PinholeCamera& camera,
-                         const ImageSettings& settings, std::ostream* log);
+HdrImage render_image(const Integrator& integrator, const PinholeCamera& camera,
+                      const ImageSettings& settings, std::ostream* log);
 
 }  // namespace ca::pathtrace

@@ -7,9 +7,9 @@
 #include <ostream>
 
 #include "common/error.h"
+#include "common/hdr_image.h"
 #include "precompute/pathtrace/camera.h"
 #include "precompute/pathtrace/environment.h"
-#include "precompute/pathtrace/image_writer.h"
 #include "precompute/pathtrace/integrator.h"
 #include "precompute/pathtrace/render.h"
 #include "precompute/pathtrace/tables.h"
@@ -57,7 +57,7 @@ void PathTraceRequest::check() const {
   if (probes_csv.empty() != probe_out.empty())
     throw InputError(probes_csv.empty() ? "--probe-out needs --probes"
                                         : "--probes needs --probe-out");
-  if (!image.empty()) check_image_path(image, "--image");
+  if (!image.empty()) hdr_format_of(image, "--image");
   if (sensors_csv.empty() && probes_csv.empty() && image.empty())
     throw InputError("nothing to do: give --sensors, --probes with --probe-out, or --image");
 }
@@ -139,7 +139,7 @@ void image_pass(const PathTraceRequest& r, const Scene& scene, const Integrator&
   s.seed = r.seed;
   s.threads = r.threads;
   const PinholeCamera camera(scene, view, s.width, s.height);
-  write_image(r.image, render_image(integrator, camera, s, log));
+  write_hdr_image(render_image(integrator, camera, s, log), r.image, "--image");
 }
 
 }  // namespace

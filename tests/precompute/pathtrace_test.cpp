@@ -14,9 +14,9 @@
 
 #include "common/cie_sky.h"
 #include "common/error.h"
+#include "common/hdr_image.h"
 #include "precompute/pathtrace/camera.h"
 #include "precompute/pathtrace/environment.h"
-#include "precompute/pathtrace/image_writer.h"
 #include "precompute/pathtrace/integrator.h"
 #include "precompute/pathtrace/point_estimates.h"
 #include "precompute/pathtrace/render.h"
@@ -429,15 +429,6 @@ TEST(PathTrace, CameraRaysProjectBackOntoTheirPixels) {
 
 // ---- Images: RGBE round trip, an .hdr read back, an .exr with its magic number.
 
-TEST(PathTrace, RgbeRoundTripKeepsOnePercent) {
-  for (const Rgb& c : {Rgb(1, 0.5, 0.25), Rgb(12345, 20000, 3), Rgb(1e-5, 2e-5, 0)}) {
-    const Rgb d = rgbe_decode(rgbe_encode(c));
-    const double m = c.max_component();
-    for (int k = 0; k < 3; ++k) EXPECT_NEAR(d[k], c[k], 0.01 * m) << c.r << " " << k;
-  }
-  EXPECT_EQ(rgbe_decode(rgbe_encode(Rgb())), Rgb());
-}
-
 TEST(PathTrace, ImageOfFurnaceIsUniformRadiosityInHdrAndExr) {
   SceneBuilder b(1.0);
   const MaterialId glow = b.emitter("glow", 100, 0.5);
@@ -451,20 +442,22 @@ TEST(PathTrace, ImageOfFurnaceIsUniformRadiosityInHdrAndExr) {
   settings.height = 16;
   settings.samples_per_pixel = 64;
   const PinholeCamera cam(t.scene, view, settings.width, settings.height);
-  const LinearImage image = render_image(t.integrator, cam, settings, nullptr);
+  const HdrImage image = render_image(t.integrator, cam, settings, nullptr);
+  const std::size_t pixels = image.rgb.size() / 3;
   double sum = 0;
-  for (const Rgb& p : image.pixels) sum += p.luminance();
-  const double mean = sum / static_cast<double>(image.pixels.size());
+  for (std::size_t i = 0; i < pixels; ++i)
+    sum += Rgb(image.rgb[3 * i], image.rgb[3 * i + 1], image.rgb[3 * i + 2]).luminance();
+  const double mean = sum / static_cast<double>(pixels);
   EXPECT_NEAR(mean, 200 / kPi, 0.02 * 200 / kPi);
   const auto dir = std::filesystem::path(CA_BINARY_DIR) / "test-output" / "pathtrace";
   std::filesystem::create_directories(dir);
-  write_image(dir / "furnace.hdr", image);
-  const LinearImage back = read_radiance_hdr(dir / "furnace.hdr");
+  write_hdr_image(image, dir / "furnace.hdr", "--image");
+  const HdrImage back = read_rgbe(dir / "furnace.hdr");
   ASSERT_EQ(back.width, image.width);
   ASSERT_EQ(back.height, image.height);
-  for (std::size_t i = 0; i < image.pixels.size(); ++i)
-    EXPECT_NEAR(back.pixels[i].g, image.pixels[i].g, 0.01 * image.pixels[i].max_component());
-  write_image(dir / "furnace.exr", image);
+  for (std::size_t i = 0; i < image.rgb.size(); ++i)
+    EXPECT_NEAR(back.rgb[i], image.rgb[i], 0.01 * image.rgb[i]);
+  write_hdr_image(image, dir / "furnace.exr", "--image");
   std::ifstream exr(dir / "furnace.exr", std::ios::binary);
   unsigned char magic[4] = {};
   exr.read(reinterpret_cast<char*>(magic), 4);
