@@ -21,7 +21,8 @@
 namespace {
 
 struct Options {
-  std::string source = CA_SOURCE_DIR, out_md, date = "2026-06-21", time = "15:00", grid = "5x5";
+  std::string source = CA_SOURCE_DIR, out_md, probe_detail, date = "2026-06-21", time = "15:00",
+              grid = "5x5";
   std::vector<std::string> scenes = {"window-room", "cornell-box"};
   std::vector<std::string> presets = {"draft", "default", "final"};
   std::vector<int> skies = {1, 5, 12};
@@ -47,6 +48,8 @@ struct Options {
         ->capture_default_str();
     app.add_option("--threads", truth.threads, "0: all cores")->capture_default_str();
     app.add_option("--out", out_md, "write the table as markdown");
+    app.add_option("--probe-detail", probe_detail,
+                   "write every compared probe (truth, model, patch) as CSV");
   }
 };
 
@@ -59,6 +62,9 @@ struct PresetRun {
 
 // Per-material bias lines of every row, for the second table.
 std::string bias_rows;
+// The --probe-detail CSV.
+std::string detail_rows =
+    "scene,light,preset,probe,material,x,y,z,patch,truth_cdm2,model_cdm2,ratio,de00\n";
 
 std::string row(const char* format, auto... values) {
   char buf[512];
@@ -142,6 +148,14 @@ std::string measure(const Options& o, const std::string& name, const ca::Scene& 
     bias_rows += "| " + name + " | " + condition.label() + " | " + r.preset + " |" +
                  bias.substr(bias.find(':') + 1) + " |\n";
     rows += line;
+    for (const ca::bench::Errors::Probe& p : err.compared) {
+      const ca::pathtrace::Probe& at = probes[p.index];
+      detail_rows +=
+          row("%s,%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6g,%.6g,%.5f,%.3f\n", name.c_str(),
+              condition.label().c_str(), r.preset.c_str(), at.name.c_str(),
+              r.model.materials[r.model.patch_material[p.patch]].name.c_str(), at.position.x,
+              at.position.y, at.position.z, p.patch, p.truth, p.model, p.model / p.truth, p.de);
+    }
   }
   return rows;
 }
@@ -176,6 +190,7 @@ int main(int argc, char** argv) {
         "|---|---|---|---|\n" +
         bias_rows;
     if (!o.out_md.empty()) std::ofstream(o.out_md) << md;
+    if (!o.probe_detail.empty()) std::ofstream(o.probe_detail) << detail_rows;
     return 0;
   } catch (const ca::InputError& e) {
     std::cerr << "bench-truth: " << e.what() << "\n";

@@ -201,6 +201,7 @@ Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
       e.worst_model = m.luminance() * white;
     }
     de.push_back(d);
+    e.compared.push_back({i, probe_patch[i], t.luminance() * white, m.luminance() * white, d});
     const std::size_t material = model.patch_material[static_cast<std::size_t>(probe_patch[i])];
     bias_sum[material] += m.luminance() / t.luminance() - 1;
     ++bias_count[material];

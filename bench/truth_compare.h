@@ -65,6 +65,13 @@ struct Errors {
   int sensors = 0, probes = 0;
   // Per material: the mean of Y_model / Y_truth − 1 over its probes, %.
   std::vector<std::pair<std::string, double>> material_bias;
+  // Every compared probe, for bench-truth --probe-detail.
+  struct Probe {
+    std::size_t index = 0;  // into the probes
+    int patch = -1;
+    double truth = 0, model = 0, de = 0;  // luminance cd/m², ΔE00
+  };
+  std::vector<Probe> compared;
 };
 
 // One preset's evaluation against the truth. The probes are compared as a viewer shows them
