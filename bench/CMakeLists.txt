@@ -34,7 +34,8 @@ if(CA_BUILD_TESTS)
   # Smoke test, not the measurement: one scene, the draft preset, a loose truth.
   add_test(NAME bench.TruthQuickRuns
     COMMAND $<TARGET_FILE:bench-truth> --scenes cornell-box --presets draft --skies 12 --grid 2x2
-            --probes 20 --per-material 2 --sensor-error 0.1 --probe-error 0.1 --threads 2)
+            --probes 20 --per-material 2 --sensor-error 0.1 --probe-error 0.1 --threads 2
+            --probe-detail ${CMAKE_CURRENT_BINARY_DIR}/truth-quick-probes.csv)
   set_tests_properties(bench.TruthQuickRuns PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION
-    "\\| cornell-box \\| CIE 12 \\+ sun \\| draft \\| [0-9]+ .*\\| cornell-box \\| lamps only \\| draft \\|")
+    "\\| cornell-box \\| CIE 12 \\+ sun \\| draft \\| [0-9]+ .*\\| cornell-box \\| lamps only \\| draft \\|.*per material, mean / median: floor [-+][0-9.]+ / [-+][0-9.]+ %.*probe detail: [1-9][0-9]* probes written")
 endif()

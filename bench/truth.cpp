@@ -141,9 +141,9 @@ std::string measure(const Options& o, const std::string& name, const ca::Scene& 
     std::cerr << row("    worst probe %s at %.3f %.3f %.3f: truth %.4g cd/m2, %s %.4g\n",
                      err.worst_probe.c_str(), err.worst_position.x, err.worst_position.y,
                      err.worst_position.z, err.worst_truth, r.preset.c_str(), err.worst_model);
-    std::string bias = "    mean Y_model / Y_truth - 1 per material:";
-    for (const auto& [material, percent] : err.material_bias)
-      bias += row(" %s %+.1f %%", material.c_str(), percent);
+    std::string bias = "    Y_model / Y_truth - 1 per material, mean / median:";
+    for (const ca::bench::Errors::Bias& b : err.material_bias)
+      bias += row(" %s %+.1f / %+.1f %%", b.material.c_str(), b.mean, b.median);
     std::cerr << bias << "\n";
     bias_rows += "| " + name + " | " + condition.label() + " | " + r.preset + " |" +
                  bias.substr(bias.find(':') + 1) + " |\n";
@@ -186,11 +186,17 @@ int main(int argc, char** argv) {
       if (lamps) md += measure(o, name, scene, probes, runs, ca::bench::Condition{12, false, true});
     }
     md +=
-        "\n| scene | light | preset | mean Y_model / Y_truth − 1 at the probes, per material |\n"
+        "\n| scene | light | preset | Y_model / Y_truth − 1 at the probes per material, mean / "
+        "median "
+        "|\n"
         "|---|---|---|---|\n" +
         bias_rows;
     if (!o.out_md.empty()) std::ofstream(o.out_md) << md;
-    if (!o.probe_detail.empty()) std::ofstream(o.probe_detail) << detail_rows;
+    if (!o.probe_detail.empty()) {
+      std::ofstream(o.probe_detail) << detail_rows;
+      std::cerr << "probe detail: " << std::count(detail_rows.begin(), detail_rows.end(), '\n') - 1
+                << " probes written to " << o.probe_detail << "\n";
+    }
     return 0;
   } catch (const ca::InputError& e) {
     std::cerr << "bench-truth: " << e.what() << "\n";

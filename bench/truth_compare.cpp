@@ -184,8 +184,7 @@ Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
   const double white = percentile(lum, 0.95);
   if (!(white > 0)) return e;
   std::vector<double> de, de_noise;
-  std::vector<double> bias_sum(model.materials.size(), 0.0);
-  std::vector<int> bias_count(model.materials.size(), 0);
+  std::vector<std::vector<double>> bias(model.materials.size());
   for (std::size_t i = 0; i < probes.size(); ++i) {
     if (probe_patch[i] < 0) continue;
     const Rgb t = truth.probes[i].mean / white;
@@ -203,8 +202,7 @@ Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
     de.push_back(d);
     e.compared.push_back({i, probe_patch[i], t.luminance() * white, m.luminance() * white, d});
     const std::size_t material = model.patch_material[static_cast<std::size_t>(probe_patch[i])];
-    bias_sum[material] += m.luminance() / t.luminance() - 1;
-    ++bias_count[material];
+    bias[material].push_back(m.luminance() / t.luminance() - 1);
     de_noise.push_back(delta_e00(t * (1 + truth.probes[i].relative_error()), t));
   }
   e.probes = static_cast<int>(de.size());
@@ -212,8 +210,13 @@ Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
   e.de_p95 = percentile(de, 0.95);
   e.noise_de_p95 = percentile(de_noise, 0.95);
   for (std::size_t k = 0; k < model.materials.size(); ++k)
-    if (bias_count[k] > 0)
-      e.material_bias.emplace_back(model.materials[k].name, 100 * bias_sum[k] / bias_count[k]);
+    if (!bias[k].empty()) {
+      double sum = 0;
+      for (const double b : bias[k]) sum += b;
+      e.material_bias.push_back({model.materials[k].name,
+                                 100 * sum / static_cast<double>(bias[k].size()),
+                                 100 * percentile(bias[k], 0.5)});
+    }
   return e;
 }
 

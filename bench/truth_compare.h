@@ -63,8 +63,14 @@ struct Errors {
   double noise_sensor = 0;                  // median relative stderr of the truth, %
   double noise_de_p95 = 0;                  // ΔE00 of the truth's own stderr, p95
   int sensors = 0, probes = 0;
-  // Per material: the mean of Y_model / Y_truth − 1 over its probes, %.
-  std::vector<std::pair<std::string, double>> material_bias;
+  // Per material: the mean and the median of Y_model / Y_truth − 1 over its probes, %. The
+  // mean is dominated by the few probes whose patch straddles a contact or shadow line (its
+  // flat value mixes both sides); the median is the bias of the smooth parts (docs/truth.md).
+  struct Bias {
+    std::string material;
+    double mean = 0, median = 0;
+  };
+  std::vector<Bias> material_bias;
   // Every compared probe, for bench-truth --probe-detail.
   struct Probe {
     std::size_t index = 0;  // into the probes
