@@ -151,7 +151,7 @@ std::string measure(const Options& o, const std::string& name, const ca::Scene& 
     for (const ca::bench::Errors::Probe& p : err.compared) {
       const ca::pathtrace::Probe& at = probes[p.index];
       detail_rows +=
-          row("%s,%s,%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6g,%.6g,%.5f,%.3f\n", name.c_str(),
+          row("%s,\"%s\",%s,%s,%s,%.4f,%.4f,%.4f,%d,%.6g,%.6g,%.5f,%.3f\n", name.c_str(),
               condition.label().c_str(), r.preset.c_str(), at.name.c_str(),
               r.model.materials[r.model.patch_material[p.patch]].name.c_str(), at.position.x,
               at.position.y, at.position.z, p.patch, p.truth, p.model, p.model / p.truth, p.de);
