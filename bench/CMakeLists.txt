@@ -9,7 +9,7 @@ target_link_libraries(bench-eval-error PRIVATE ca_precompute ca_warnings CLI11::
 add_executable(bench-viewer-latency viewer_edit_latency.cpp)
 target_link_libraries(bench-viewer-latency PRIVATE ca_viewer ca_precompute ca_warnings CLI11::CLI11)
 
-# The speed/accuracy trade (issue 8): each precompute runs as a child ca-precompute.
+# The speed/accuracy trade (docs/tradeoff.md): each precompute runs as a child ca-precompute.
 add_executable(bench-tradeoff tradeoff.cpp tradeoff_plan.cpp child_process.cpp tradeoff_measure.cpp
   tradeoff_gpu.cpp tradeoff_report.cpp tradeoff_plot.cpp tradeoff_sweep.cpp)
 target_link_libraries(bench-tradeoff PRIVATE ca_viewer ca_precompute ca_warnings CLI11::CLI11

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Distributed precompute on this machine (design §7): strong scaling (1 vs N ranks, same
+"""Distributed precompute on this machine (docs/distributed.md): strong scaling (1 vs N ranks, same
 scene, settings and threads per rank, time ratio per stage) and the exchanged volume against
 building size.
 

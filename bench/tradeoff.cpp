@@ -1,4 +1,4 @@
-// bench-tradeoff: the speed/accuracy trade of design §4 in one run. Sweeps the knobs (one at
+// bench-tradeoff: the speed/accuracy trade of docs/tradeoff.md in one run. Sweeps the knobs (one at
 // a time around the default preset) and the presets over the Cornell box, the window room
 // and a procedural storey; measures precompute time and memory, file size, terms, CPU (and
 // GPU) time per material and sky edit, and the evaluation error against the exact solve;

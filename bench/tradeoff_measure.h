@@ -1,4 +1,4 @@
-// What one precomputed file costs and how far it is from the exact solve (design §4,
+// What one precomputed file costs and how far it is from the exact solve (docs/tradeoff.md,
 // evaluation error): over a fixed, seeded set of random material and daylight choices, the
 // CPU evaluator is timed per material edit and per sky edit and compared with
 // reference_solve() on the same patches.

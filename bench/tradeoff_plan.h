@@ -1,4 +1,4 @@
-// The settings bench-tradeoff sweeps (design §4): each knob varied alone around the default
+// The settings bench-tradeoff sweeps (docs/tradeoff.md): each knob varied alone around the default
 // preset, plus the three presets; not the cross product. The storey (50,000+ patches) gets
 // fewer settings: its default precompute alone takes minutes on two cores.
 #pragma once

@@ -151,7 +151,7 @@ void mark_pareto_fronts(std::vector<SweepRow>* rows) {
 std::string tradeoff_markdown(const std::vector<SweepRow>& rows, const TradeoffRun& run,
                               const std::string& kept) {
   std::ostringstream o;
-  o << "# The speed/accuracy trade, measured (design §4)\n\n"
+  o << "# The speed/accuracy trade, measured (docs/tradeoff.md)\n\n"
     << "Made by this command, from the repository root:\n\n    " << run.command << "\n\n"
     << "Started " << run.started << " on " << run.machine << "; the whole sweep took "
     << format("%.1f", run.wall_seconds / 60) << " min. Load average (1/5/15 min) "

@@ -1,4 +1,4 @@
-// How far one evaluation is from another (design §4, "evaluation error"), over patches.
+// How far one evaluation is from another (docs/tradeoff.md, "evaluation error"), over patches.
 //
 // Colours are compared as a viewer shows them at one exposure: each patch's radiosity is
 // divided by the reference's 95th-percentile patch luminance (white), converted to CIELab

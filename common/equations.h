@@ -1,4 +1,4 @@
-// The symbolic radiosity equations (design §3): what the precompute writes, the file stores
+// The symbolic radiosity equations (docs/method.md): what the precompute writes, the file stores
 // and the evaluators read. Everything here is geometry-only; material values and the light
 // state are applied at evaluation.
 //

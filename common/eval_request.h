@@ -1,4 +1,4 @@
-// The material and light choices of ca-eval, ca-reference and ca-view (design §10), parsed
+// The material and light choices of ca-eval, ca-reference and ca-view (README.md, "Tools"), parsed
 // from their common flags and applied to a Model.
 #pragma once
 

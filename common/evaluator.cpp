@@ -241,8 +241,8 @@ PartialSums evaluate_receivers(const ReceiverEquations& eq, const std::vector<Rg
   return out;
 }
 
-// The decay per bounce of the light that is still travelling after the last bounce (design
-// §3, "tail"), per channel: the ratio of the light the patches reflect in bounce D to that
+// The decay per bounce of the light that is still travelling after the last bounce
+// (docs/method.md, "Tail closure"), per channel: the ratio of the light the patches reflect in bounce D to that
 // of bounce D−1, over the whole scene (area-weighted). A per-patch ratio S_D/S_{D−1} is no
 // good: it swings far above the decay wherever a patch's bounces alternate (a floor lit by
 // the sun and a ceiling lit by the floor take turns) or while light is still spreading from

@@ -1,5 +1,5 @@
 // The CPU evaluator: a Model plus material values and a light state give irradiance,
-// radiosity and luminance on every patch and illuminance on every sensor (design §3).
+// radiosity and luminance on every patch and illuminance on every sensor (docs/method.md).
 //
 // Light values are photometric and linear sRGB: irradiance in lux per channel, radiosity in
 // lm/m² per channel, luminance = Y(B) / π in cd/m².

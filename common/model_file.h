@@ -1,4 +1,4 @@
-// The HDF5 file of one precompute (design §8, docs/file-format.md): writer, whole-file reader
+// The HDF5 file of one precompute (docs/file-format.md): writer, whole-file reader
 // and a streaming accessor for the viewer.
 //
 // Writing is split so that the parallel writer of precompute/ (MPI ranks that each own a

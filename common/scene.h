@@ -63,7 +63,7 @@ struct Mesh {
   std::vector<Triangle> triangles;
 };
 
-// Triangles rejected on load, counted by reason (design §5: rejected with a message).
+// Triangles rejected on load, counted by reason (docs/extremes.md: rejected with a message).
 struct DroppedTriangles {
   int zero_area = 0;  // area below 1e-12 of the model's bounding-box diagonal squared
   int sliver = 0;     // smallest angle below the sliver threshold

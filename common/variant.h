@@ -1,4 +1,4 @@
-// A design variant (design §1, "alternative variants"): the materials and the light a
+// A design variant (README.md, "alternative variants"): the materials and the light a
 // designer chose, saved as JSON so that variants can be switched, compared and reloaded.
 //
 //   { "format": "colored-architecture-variant", "version": 1, "name": "warm jamb",

@@ -1,4 +1,4 @@
-// Direct light per receiver (patch or sensor), design §3:
+// Direct light per receiver (patch or sensor), docs/method.md:
 // - the sky visibility tree over the dome hierarchy: fully visible nodes and fully blocked
 //   ones stop, mixed ones descend, leaves keep their visible fraction; every entry knows the
 //   glazing it is seen through;

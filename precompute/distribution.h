@@ -1,4 +1,4 @@
-// How a distributed precompute splits its work (design §7), and the few MPI collectives it
+// How a distributed precompute splits its work (docs/distributed.md), and the few MPI collectives it
 // uses, typed. Ranks own contiguous ranges of the global patch order (make_patches keeps
 // each surface's patches together, so a range is a few whole surfaces: spatially coherent)
 // and of the sensors, balanced by the rays they will cast; the ranges depend on the rank

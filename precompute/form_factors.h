@@ -1,4 +1,4 @@
-// Form factors F_ij by ray casting (design §3): rays leave patch i from stratified points in
+// Form factors F_ij by ray casting (docs/method.md): rays leave patch i from stratified points in
 // cosine-weighted directions; the fraction that arrives on the front of patch j is F_ij.
 //
 // - Glazing is crossed, not hit: a ray through a pane contributes to the opaque patch behind
@@ -62,7 +62,7 @@ struct FormFactorRow {
   bool operator==(const FormFactorRow&) const = default;
 };
 
-// Totals over rows, for the report of design §6.
+// Totals over rows, for the report of docs/extremes.md, "Model only what the scene requires".
 struct FormFactorSummary {
   std::uint64_t rays = 0;
   std::uint64_t back_hits = 0;

@@ -1,5 +1,5 @@
-// The model file written collectively by the ranks of a distributed precompute (design §7,
-// §8): every rank holds the tables and its contiguous range of receiver rows; the rows go
+// The model file written collectively by the ranks of a distributed precompute (docs/distributed.md,
+// docs/file-format.md): every rank holds the tables and its contiguous range of receiver rows; the rows go
 // to offsets from a prefix sum over the ranks, so the file is the one write_model() makes
 // from the whole model, whatever the rank count.
 #pragma once

@@ -1,4 +1,4 @@
-// ExchangePeers over MPI (design §7): between bounces a rank receives the previous-bounce
+// ExchangePeers over MPI (docs/distributed.md): between bounces a rank receives the previous-bounce
 // sums of exactly the remote patches its rows read. The ids are sent to their owners once
 // (MPI_Alltoallv); every bounce each owner serialises the requested sums for each requester
 // and one MPI_Alltoallv moves them. The send and receive buffers are kept from bounce to

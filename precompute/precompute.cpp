@@ -330,7 +330,7 @@ void parallel_with_progress(std::size_t n, int threads, const std::string& stage
 // can drop far more than the tolerance.
 constexpr double kPrunedEnergyWarning = 0.01;
 
-// Where the modelled equations lose accuracy, in words (design §5: a clear warning).
+// Where the modelled equations lose accuracy, in words (docs/extremes.md: a clear warning).
 nlohmann::json accuracy_warnings(const nlohmann::json& report, const PrecomputeSettings& settings) {
   nlohmann::json warnings = nlohmann::json::array();
   const auto over = report["terms_over_degree_limit"].get<std::uint64_t>();

@@ -1,5 +1,5 @@
 // The precompute pipeline: scene → patches → rays (direct light, form factors) → symbolic
-// exchange → Model (design §2), with progress and the report of what was modelled (§6).
+// exchange → Model (README.md, "Layout"), with progress and the report of what was modelled (docs/extremes.md).
 #pragma once
 
 #include <mpi.h>
@@ -17,7 +17,7 @@
 
 namespace ca {
 
-// The knobs of design §4. A preset fills them; individual flags override.
+// The knobs of docs/tradeoff.md. A preset fills them; individual flags override.
 struct PrecomputeSettings {
   std::string preset = "default";
   std::optional<double> patch_size;  // m; overrides the scene's global size
@@ -53,7 +53,7 @@ struct PrecomputeResult {
 PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
                                 std::ostream* log);
 
-// The same on the ranks of `comm` (design §7; collective: every rank calls it with the same
+// The same on the ranks of `comm` (docs/distributed.md; collective: every rank calls it with the same
 // scene and settings). Each rank computes its contiguous range of patches and sensors; the
 // model holds every table and this rank's receiver rows (offsets from 0), to be written with
 // write_model_parallel(); the report (rank 0's, with every rank's times, memory and exchange

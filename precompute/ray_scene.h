@@ -1,7 +1,7 @@
 // Ray casting against the patches with Embree 3: RAII handles, closest hits, rays that pass
-// through glazing (design §3) and thread-parallel batches.
+// through glazing (docs/method.md) and thread-parallel batches.
 //
-// Precision far from the origin (design §5). Embree stores float vertices; a building at
+// Precision far from the origin (docs/extremes.md). Embree stores float vertices; a building at
 // UTM-sized offsets (5e5 m) would keep only ~3 cm in float. The scene is therefore stored
 // RELATIVE to a scene origin, the centre of the patches' bounding box: the double world
 // positions are shifted in double, then rounded to float. Rays are given in world

@@ -1,4 +1,4 @@
-// The exact reference (design §4): the same patches, direct light and transport rows as the
+// The exact reference (docs/tradeoff.md): the same patches, direct light and transport rows as the
 // symbolic equations, but no symbols, no transfer-level sky, no pruning and no truncation —
 // Gauss–Seidel on H = H_direct + F·τ·ρ·H until the largest relative change is below the
 // tolerance. The baseline every approximation is measured against, and the stand-in for

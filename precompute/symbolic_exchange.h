@@ -1,4 +1,4 @@
-// Symbolic light exchange (design §3): the irradiance of every receiver expanded bounce by
+// Symbolic light exchange (docs/method.md): the irradiance of every receiver expanded bounce by
 // bounce into terms (light variable, monomial, coefficient), merged after every bounce and
 // pruned against a tolerance.
 //

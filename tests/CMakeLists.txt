@@ -63,7 +63,7 @@ add_test(NAME h5_parallel_mpi
 set_tests_properties(h5_parallel_mpi PROPERTIES PROCESSORS 2 TIMEOUT 120
   ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
 
-# Distributed precompute (design §7): 2 ranks and 1 rank give the same datasets; a bad scene
+# Distributed precompute (docs/distributed.md): 2 ranks and 1 rank give the same datasets; a bad scene
 # on 2 ranks fails once, cleanly; the cluster scripts parse and dry-run.
 find_program(CA_H5DIFF h5diff REQUIRED)
 set(ca_mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")

@@ -1,4 +1,4 @@
-// Views of a model (design §9): perspective, orthographic elevations from the four sides
+// Views of a model (docs/viewer.md): perspective, orthographic elevations from the four sides
 // and the plan from above, as matrices and as a projection of world points to pixels (the
 // tests find known 3-D points in screenshots with it).
 //

@@ -1,4 +1,4 @@
-// Colour cards (design §9, issue 7): a printable A4 sheet for a room or the whole model that
+// Colour cards (docs/viewer.md): a printable A4 sheet for a room or the whole model that
 // lists each material with its pure colour next to its appearance in the lit room, plus a
 // small view of the room. Three steps, each usable alone:
 //

@@ -3,7 +3,7 @@
 // visibility trees, bounce-0 terms, the exact bounces as sweeps over the transport rows, the
 // stored groups, one more sweep and the scene-wide decay closure of the tail.
 //
-// Separable evaluation (design §9): the light part of every run of equal monomial
+// Separable evaluation (docs/viewer.md): the light part of every run of equal monomial
 // (Σ c·ℓ, and Σ f·max(0, n·M1) for the sky trees) is kept per light state, so
 //   - after a material edit only the runs are combined with the new monomial values
 //     (a pass over the runs, not over the terms), then the transport sweeps and the tail;

@@ -1,5 +1,5 @@
 // The equations of a precomputed file in GPU storage buffers, streamed chunk by chunk from a
-// ModelFile (row-range reads), so the term arrays never sit whole in CPU memory (design §9).
+// ModelFile (row-range reads), so the term arrays never sit whole in CPU memory (docs/viewer.md).
 //
 // Order of streaming: the patches' and sensors' sky visibility trees first (after which
 // direct_ready(): a first picture of direct sky and sun can be drawn), then the terms, then

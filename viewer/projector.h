@@ -1,4 +1,4 @@
-// The on-site projector output (design §9, docs/projector.md): the image a calibrated
+// The on-site projector output (docs/projector.md): the image a calibrated
 // projector must show so that the real surfaces it lights look like the design.
 //
 //   ProjectorView       once per calibration and model: which patch, where on it and how much

@@ -1,4 +1,4 @@
-// A calibrated projector (design §9, docs/projector.md): resolution, pinhole intrinsics,
+// A calibrated projector (docs/projector.md): resolution, pinhole intrinsics,
 // Brown–Conrady lens distortion in OpenCV's convention, its pose in the model's world frame
 // (x east, y north, z up, metres) and its light output; read from a JSON calibration file.
 //

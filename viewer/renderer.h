@@ -1,4 +1,4 @@
-// Draws the evaluated patches (design §9): per-vertex smooth colours (each patch corner the
+// Draws the evaluated patches (docs/viewer.md): per-vertex smooth colours (each patch corner the
 // area-weighted average of the patches around that vertex with the same material and a
 // normal within 30°, so creases stay sharp) or flat per patch; then exposure, the tone
 // curve and sRGB (viewer/tone_map.h), or false colour of luminance or illuminance with a

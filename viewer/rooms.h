@@ -1,4 +1,4 @@
-// Rooms found in a model, and the unfolded interior elevation of one (design §9): the floor
+// Rooms found in a model, and the unfolded interior elevation of one (docs/viewer.md): the floor
 // in the middle, the walls folded out around it, the ceiling folded out beyond one wall, each
 // surface showing its lit colours.
 //

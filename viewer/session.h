@@ -1,4 +1,4 @@
-// One viewing session (design §9): the file streaming into the GPU, its evaluation, the
+// One viewing session (docs/viewer.md): the file streaming into the GPU, its evaluation, the
 // design being edited (materials and light, with undo and redo), the view, the selection and
 // the variant shown beside it for comparison. The window (viewer/window_app.h) and the
 // scripts (viewer/script.h) drive the same session, so whatever the UI does can be run and

@@ -1,4 +1,4 @@
-// The designer's window (design §9, issue "the designer's workplace"): GLFW + Dear ImGui over
+// The designer's window (docs/viewer.md): GLFW + Dear ImGui over
 // a ViewerSession. Usable while the file streams in; materials, daylight, views, variants
 // and readouts in panels; click to select a surface; orbit and walk cameras; undo and redo.
 // A script (--script) runs one command per frame in the window, so tests can drive it.

@@ -1,5 +1,5 @@
 // ca-precompute: scene → one HDF5 file of symbolic radiosity equations. The same binary
-// runs alone or under mpirun/srun (design §7): ranks split the patches, exchange between
+// runs alone or under mpirun/srun (docs/distributed.md): ranks split the patches, exchange between
 // bounces only what their rows read, and write the file collectively; the file does not
 // depend on the rank count. Rank 0 alone prints.
 #include <mpi.h>

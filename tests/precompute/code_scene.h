@@ -1,5 +1,5 @@
-// Scenes built in code for the end-to-end tests of the extremes (design §5) and of what the
-// precompute models (§6): no files, every number in sight. Surfaces are axis-aligned boxes cut
+// Scenes built in code for the end-to-end tests of the extremes (docs/extremes.md) and of what the
+// precompute models (docs/extremes.md, "Model only what the scene requires"): no files, every number in sight. Surfaces are axis-aligned boxes cut
 // on one grid of break lines per axis, so neighbouring faces share whole edges (no
 // T-junctions) and a cell can be a hole, a window or a lamp.
 #pragma once

@@ -1,4 +1,4 @@
-// The extremes of design §5, end to end (precompute → evaluator, and the exact reference on
+// The extremes of docs/extremes.md, end to end (precompute → evaluator, and the exact reference on
 // the same rows): every case finite, bounded and correct against a closed form or the
 // reference, or refused with a clear message. docs/extremes.md lists the cases and numbers.
 //
@@ -737,7 +737,7 @@ TEST(NoLight, ClosedDarkBoxIsZeroNotNaNOnEveryPath) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Float versus double accumulation (design §5: accumulate in double, store float). The
+// Float versus double accumulation (docs/extremes.md: accumulate in double, store float). The
 // evaluation's sums — the sky tree, the bounce-0 terms and every exact bounce over the
 // transport rows — repeated here with the accumulator as a parameter, on the same stored
 // floats, against long double.

@@ -1,4 +1,4 @@
-// Model only what the scene requires (design §6): no sky without windows, no monomials for
+// Model only what the scene requires (docs/extremes.md, "Model only what the scene requires"): no sky without windows, no monomials for
 // fixed materials, no unseen sky nodes, no deeper bounces than the tolerance needs, and a
 // report that says what was modelled.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #!/bin/bash
-# CTest driver for the distributed ca-precompute (design §7).
+# CTest driver for the distributed ca-precompute (docs/distributed.md).
 #   identical MPIEXEC CA_PRECOMPUTE H5DIFF SCENE WORKDIR [RANKS [FLAGS...]]
 #       -n RANKS (default 2) and -n 1 write the same datasets (the report's timings aside);
 #       FLAGS go to both runs after --preset draft.

@@ -1,5 +1,5 @@
 // End-to-end properties of the precompute + evaluation against closed forms and the exact
-// reference (issue 4): the furnace, symbolic = exact, energy, determinism.
+// reference (docs/method.md): the furnace, symbolic = exact, energy, determinism.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Validation against references that share nothing with the solver (design §4, issue 8):
+// Validation against references that share nothing with the solver (docs/validation.md):
 // CIE 171:2006 test cases 5.6, 5.8, 5.9 and 5.11 built in code, precomputed, evaluated with
 // the CPU evaluator and the exact reference solve, and compared at the cases' measurement
 // points with closed forms (Lambert's configuration factor, the integrating-sphere
