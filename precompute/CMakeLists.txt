@@ -5,6 +5,8 @@ add_library(ca_precompute STATIC
   ray_scene.cpp
   form_factors.cpp
   direct_light.cpp
+  openings.cpp
+  portal_culling.cpp
   symbolic_exchange.cpp
   precompute.cpp
   distribution.cpp

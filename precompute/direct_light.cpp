@@ -87,6 +87,27 @@ Counts cast_node(const RayScene& scene, const Receiver& r, const std::array<Vec3
   return counts;
 }
 
+// The rays cast_node would cast into a node, without casting them.
+std::uint64_t node_rays(const Receiver& r, const std::array<Vec3, 3>& corners, std::uint64_t seed,
+                        std::uint64_t id, std::uint64_t node) {
+  const std::uint64_t samples = r.points.size() * static_cast<std::uint64_t>(r.rays_per_point);
+  bool all_in_front = true;
+  for (const Vec3& c : corners) all_in_front = all_in_front && glm::dot(c, r.normal) > 1e-6;
+  if (all_in_front) return samples;  // every direction in the node is in front
+  std::uint64_t n = 0;
+  for (std::uint64_t sample = 0; sample < samples; ++sample) {
+    const Vec3 d = direction_in(corners, random_pair(sample_key(seed, id, node, sample)));
+    if (glm::dot(d, r.normal) > 0) ++n;
+  }
+  return n;
+}
+
+// The node's cone culls it: no direction in it meets an opening.
+bool culled_node(const ReceiverCulling& cull, const std::vector<double>& half_angles,
+                 const Vec3& centre, SkyNodeId node) {
+  return cull.active() && cull.culled(centre, half_angles[node.value]);
+}
+
 // The visibility tree below one node. Returns whether the node is uniformly visible through
 // one glazing symbol (then the parent decides whether to stop above it) and otherwise emits
 // its own entries.
@@ -96,8 +117,11 @@ struct TreeWalk {
   const Receiver& receiver;
   std::uint64_t seed;
   std::uint64_t id;
+  const ReceiverCulling& cull;
+  const std::vector<double>& half_angles;
   std::vector<SkyVisibility>* out;
   std::uint64_t* rays;
+  std::uint64_t* rays_culled;
 
   enum class State { Blocked, Uniform, Mixed };
   struct Result {
@@ -111,6 +135,11 @@ struct TreeWalk {
     // A spherical triangle whose corners are all behind a plane through its centre lies
     // behind it entirely (positive combinations of such vectors stay behind).
     if (in_front == 0 && glm::dot(node.centre, receiver.normal) <= 0) return {};
+    // Blocked with no ray: the rays it would have cast all meet an opaque surface.
+    if (culled_node(cull, half_angles, node.centre, node_id)) {
+      *rays_culled += culled_rays(node_id);
+      return {};
+    }
     const bool straddles = in_front < 3;
     if (dome.is_leaf(node_id)) {
       const Counts c = cast_node(scene, receiver, node.corners, seed, id, node_id.value, rays);
@@ -136,6 +165,56 @@ struct TreeWalk {
       if (results[k].state == State::Uniform)
         out->push_back({children[k], results[k].glazing, 1.0});
     return {State::Mixed, {}};
+  }
+
+  // The rays visit() would cast below a node (a culled one).
+  std::uint64_t culled_rays(SkyNodeId node_id) const {
+    const SkyNode& node = dome.node(node_id);
+    if (corners_in_front(node.corners, receiver.normal) == 0 &&
+        glm::dot(node.centre, receiver.normal) <= 0)
+      return 0;
+    if (dome.is_leaf(node_id)) return node_rays(receiver, node.corners, seed, id, node_id.value);
+    std::uint64_t n = 0;
+    for (const SkyNodeId child : dome.children(node_id)) n += culled_rays(child);
+    return n;
+  }
+};
+
+// The ground's leaves a receiver may see, in increasing order: the mirrored tree without the
+// subtrees behind the receiver or culled (their rays are added to `rays_culled`).
+struct GroundWalk {
+  const SkyDome& dome;
+  const Receiver& receiver;
+  const ReceiverCulling& cull;
+  const std::vector<double>& half_angles;
+  const std::vector<Vec3>& g1;
+  std::uint64_t seed;
+  std::uint64_t id;
+  std::vector<SkyNodeId>* leaves;
+  std::uint64_t* rays_culled;
+
+  void visit(SkyNodeId node_id, bool culled) {
+    const SkyNode& node = dome.node(node_id);
+    const auto corners = mirrored(node.corners);
+    bool behind = true;  // strictly, so that no leaf below has a corner in front
+    for (const Vec3& c : corners) behind = behind && glm::dot(c, receiver.normal) < -1e-9;
+    if (behind) return;
+    const Vec3 centre(node.centre.x, node.centre.y, -node.centre.z);
+    culled = culled || culled_node(cull, half_angles, centre, node_id);
+    if (!dome.is_leaf(node_id)) {
+      for (const SkyNodeId child : dome.children(node_id)) visit(child, culled);
+      return;
+    }
+    if (!culled) {
+      leaves->push_back(node_id);
+      return;
+    }
+    // What ground() would have cast into the leaf.
+    const Vec3& m = g1[node_id.value];
+    if (corners_in_front(corners, receiver.normal) == 0 ||
+        glm::dot(receiver.normal, Vec3(m.x, m.y, -m.z)) <= 0)
+      return;
+    *rays_culled += node_rays(receiver, corners, seed, id, node_id.value);
   }
 };
 
@@ -209,13 +288,16 @@ DirectLight::DirectLight(const RayScene& scene, const PatchMesh& mesh, const Sky
   // A uniform sky of unit luminance has m1 = ∫ ω dω.
   const CieSky uniform(5, Vec3(0, 0, 1), SkyScale::zenith_luminance(1.0));
   g1_ = sky_moments(dome, uniform).m1;
+  half_angles_ = node_half_angles(dome);
+  if (settings.cull_openings) culling_ = PortalCulling(scene, mesh);
 }
 
 ReceiverDirectLight DirectLight::compute(const Receiver& receiver, std::uint64_t id) const {
   CA_CHECK(!receiver.points.empty());
   ReceiverDirectLight out;
-  sky_tree(receiver, id, &out);
-  ground(receiver, id, &out);
+  const ReceiverCulling cull = culling_.for_receiver(receiver);
+  sky_tree(receiver, id, cull, &out);
+  ground(receiver, id, cull, &out);
   emitters(receiver, &out);
   point_lights(receiver, &out);
   std::sort(out.sky.begin(), out.sky.end(), [](const SkyVisibility& a, const SkyVisibility& b) {
@@ -229,8 +311,10 @@ ReceiverDirectLight DirectLight::compute(const Receiver& receiver, std::uint64_t
   return out;
 }
 
-void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, ReceiverDirectLight* out) const {
-  TreeWalk walk{scene_, dome_, r, settings_.seed, id, &out->sky, &out->rays};
+void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
+                           ReceiverDirectLight* out) const {
+  TreeWalk walk{scene_, dome_,        r,         settings_.seed, id,
+                cull,   half_angles_, &out->sky, &out->rays,     &out->rays_culled};
   for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k) {
     const SkyNodeId root(SkyDome::first_id(0).value + k);
     const TreeWalk::Result result = walk.visit(root);
@@ -238,18 +322,22 @@ void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, ReceiverDirectLi
   }
 }
 
-void DirectLight::ground(const Receiver& r, std::uint64_t id, ReceiverDirectLight* out) const {
+void DirectLight::ground(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
+                         ReceiverDirectLight* out) const {
+  // The ground's nodes are numbered after the sky's so that their rays differ.
+  const std::uint64_t seed = settings_.seed ^ 0x6a09e667f3bcc909ull;
+  std::vector<SkyNodeId> leaves;
+  GroundWalk walk{dome_, r, cull, half_angles_, g1_, seed, id, &leaves, &out->rays_culled};
+  for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k)
+    walk.visit(SkyNodeId(SkyDome::first_id(0).value + k), false);
   std::vector<std::pair<GlazingSymbol, double>> sums;
-  const std::uint32_t first = SkyDome::first_id(dome_.leaf_level()).value;
-  for (std::uint32_t k = 0; k < SkyDome::level_size(dome_.leaf_level()); ++k) {
-    const SkyNode& node = dome_.node(SkyNodeId(first + k));
+  for (const SkyNodeId leaf : leaves) {
+    const SkyNode& node = dome_.node(leaf);
     const auto corners = mirrored(node.corners);
-    const Vec3 g(g1_[first + k].x, g1_[first + k].y, -g1_[first + k].z);
-    const double cosine = glm::dot(r.normal, g);
+    const Vec3& m = g1_[leaf.value];
+    const double cosine = glm::dot(r.normal, Vec3(m.x, m.y, -m.z));
     if (corners_in_front(corners, r.normal) == 0 || cosine <= 0) continue;
-    // The ground's nodes are numbered after the sky's so that their rays differ.
-    const Counts c = cast_node(scene_, r, corners, settings_.seed ^ 0x6a09e667f3bcc909ull, id,
-                               first + k, &out->rays);
+    const Counts c = cast_node(scene_, r, corners, seed, id, leaf.value, &out->rays);
     for (const auto& [symbol, count] : c.visible) {
       const double add = cosine * count / c.rays;
       auto it =

@@ -20,6 +20,7 @@
 
 #include "common/sky_dome.h"
 #include "common/types.h"
+#include "precompute/portal_culling.h"
 #include "precompute/ray_scene.h"
 
 namespace ca {
@@ -49,13 +50,16 @@ struct DirectTerm {
   Source source = Source::Ground;
   std::uint32_t index = 0;  // emitter: MaterialId value; point light: its index
   GlazingSymbol glazing;
-  double coefficient = 0;   // ground: ∫ cos dω (sr); emitter: form factor; point: cos/r² (1/m²)
+  double coefficient = 0;  // ground: ∫ cos dω (sr); emitter: form factor; point: cos/r² (1/m²)
 };
 
 struct ReceiverDirectLight {
   std::vector<SkyVisibility> sky;  // sorted by node
   std::vector<DirectTerm> terms;   // sorted by (source, index, glazing)
   std::uint64_t rays = 0;
+  // Rays not cast because their dome node meets no opening (precompute/portal_culling.h):
+  // exactly the rays those nodes would have cast, all of which would have been blocked.
+  std::uint64_t rays_culled = 0;
 };
 
 struct PointLightSource {
@@ -64,6 +68,8 @@ struct PointLightSource {
 
 struct DirectLightSettings {
   std::uint64_t seed = 0xd1ec7;
+  // Skip the dome nodes (sky and ground) an interior receiver cannot see through any opening.
+  bool cull_openings = true;
 };
 
 class DirectLight {
@@ -80,10 +86,14 @@ class DirectLight {
   // ∫ ω dω over each dome node (radiance 1): n·g1 is the irradiance of a unit-radiance node
   // fully in front of a plane of normal n. Mirrored (z → −z) for the ground.
   const std::vector<Vec3>& geometric_moments() const { return g1_; }
+  // The openings and the culling (disabled with cull_openings false).
+  const PortalCulling& culling() const { return culling_; }
 
  private:
-  void sky_tree(const Receiver& r, std::uint64_t id, ReceiverDirectLight* out) const;
-  void ground(const Receiver& r, std::uint64_t id, ReceiverDirectLight* out) const;
+  void sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
+                ReceiverDirectLight* out) const;
+  void ground(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
+              ReceiverDirectLight* out) const;
   void emitters(const Receiver& r, ReceiverDirectLight* out) const;
   void point_lights(const Receiver& r, ReceiverDirectLight* out) const;
 
@@ -94,6 +104,8 @@ class DirectLight {
   std::vector<std::pair<PatchId, MaterialId>> emitter_patches_;
   DirectLightSettings settings_;
   std::vector<Vec3> g1_;
+  std::vector<double> half_angles_;  // per node: its cone about its centre
+  PortalCulling culling_;
 };
 
 // Point-to-triangle form factor from a point with unit normal n (Lambert): the fraction of

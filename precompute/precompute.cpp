@@ -93,6 +93,7 @@ nlohmann::json PrecomputeSettings::to_json() const {
   j["sky_level"] = sky_level;
   j["transfer_level"] = transfer_level;
   j["sample_points"] = sample_points;
+  j["cull_openings"] = cull_openings;
   j["sensor_rays"] = sensor_rays;
   j["exact_bounces"] = exact_bounces;
   j["seed"] = seed;
@@ -578,6 +579,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   for (const PointLight& l : scene.lights) point_sources.push_back({l.position});
   DirectLightSettings direct_settings;
   direct_settings.seed = settings.seed;
+  direct_settings.cull_openings = settings.cull_openings;
   const DirectLight direct(rays, mesh, dome, point_sources, [&](PatchId p) {
     const MaterialId m = mesh[p].material;
     return scene.materials[m.value].kind == MaterialKind::Emitter ? m : MaterialId::invalid();
@@ -847,8 +849,12 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   std::uint64_t direct_rays = 0;
   for (const auto& d : patch_direct) direct_rays += d.rays;
   for (const auto& d : sensor_direct) direct_rays += d.rays;
+  std::uint64_t culled_rays = 0;
+  for (const auto& d : patch_direct) culled_rays += d.rays_culled;
+  for (const auto& d : sensor_direct) culled_rays += d.rays_culled;
   const std::uint64_t local_rays = direct_rays + ff.rays;
   direct_rays = share.sum(direct_rays);
+  culled_rays = share.sum(culled_rays);
   unrepresentable = share.sum(unrepresentable);
   std::uint32_t sky_lights = 0;
   for (const LightVariable& l : eq.lights) sky_lights += l.kind == LightKind::SkyNode ? 1 : 0;
@@ -875,7 +881,14 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   report["terms_pruned"] = exchanged.stats.terms_pruned;
   report["terms_over_degree_limit"] = exchanged.stats.terms_over_degree + unrepresentable;
   report["warnings"] = accuracy_warnings(report, settings);
+  const Openings& openings = direct.culling().openings();
+  report["openings"] = {{"culling", direct.culling().enabled()},
+                        {"panes", openings.panes},
+                        {"spheres", openings.openings.size()},
+                        {"holes", openings.holes},
+                        {"boundary_edges", openings.boundary_edges}};
   report["rays"] = {{"direct", direct_rays},
+                    {"direct_culled", culled_rays},
                     {"form_factor", share.sum(ff.rays)},
                     {"back_hits", share.sum(ff.back_hits)},
                     {"patches_with_back_hits", share.sum(ff.patches_with_back_hits)}};

@@ -33,6 +33,7 @@ struct PrecomputeSettings {
                                      // fewer than D stores bounces exact+1..D as terms
   int threads = 0;                   // 0: all hardware threads
   std::uint64_t seed = 0x5eed;
+  bool cull_openings = true;         // skip dome nodes no opening is seen in (direct_light.h)
 
   // Throws InputError for an unknown preset name.
   static PrecomputeSettings preset_named(const std::string& name);

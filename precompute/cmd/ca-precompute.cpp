@@ -88,7 +88,7 @@ int run(int argc, char** argv) {
   const int rank = ca::rank_in(MPI_COMM_WORLD), ranks = ca::ranks_in(MPI_COMM_WORLD);
   CLI::App app{"Precomputes the symbolic radiosity equations of a scene into one HDF5 file."};
   std::string scene_path, out_path, report_path, preset = "default";
-  bool dry_run = false, strict = false, quiet = false;
+  bool dry_run = false, strict = false, quiet = false, no_cull_openings = false;
   std::optional<int> exact_bounces;
   std::optional<double> patch_size, tolerance;
   std::optional<std::string> bounces;
@@ -106,6 +106,8 @@ int run(int argc, char** argv) {
   app.add_option("--threads", threads, "threads (0: all)");
   app.add_option("--exact-bounces", exact_bounces,
                  "bounces evaluated exactly from the transport rows instead of stored terms");
+  app.add_flag("--no-cull-openings", no_cull_openings,
+               "trace every dome node, also those no opening of the envelope is seen in");
   app.add_flag("--dry-run", dry_run, "read and patch the scene, print what would be modelled, exit");
   app.add_option("--report", report_path, "also write the report as JSON to this file");
   app.add_flag("--strict", strict, "fail on degenerate triangles instead of dropping them");
@@ -147,6 +149,7 @@ int run(int argc, char** argv) {
     if (sample_points) settings.sample_points = *sample_points;
     if (threads) settings.threads = *threads;
     if (exact_bounces) settings.exact_bounces = *exact_bounces;
+    if (no_cull_openings) settings.cull_openings = false;
     settings.validate();
     if (!dry_run && out_path.empty()) throw ca::InputError("-o OUT.h5 is required (or --dry-run)");
     if (!threads && ranks > 1) settings.threads = default_threads();

@@ -1,0 +1,76 @@
+// Which dome directions a receiver can see the sky or the ground through (docs/method.md,
+// "Direct light"): only those that meet an opening of the envelope (precompute/openings.h),
+// and only when the receiver is inside the envelope. Everything else is blocked with no ray.
+//
+// The envelope: every patch but the exterior ones, those from which most of 16 probe rays
+// escape through nothing at all; glazing always belongs to it. So a
+// thick wall's inner surface, reveals and panes enclose the room, and the facade's window
+// holes become the openings. Any envelope would be correct (openings.h); this one is tight.
+//
+// Conservative by construction. A receiver is cullable only when each of its ray origins is
+// inside the closed surface (envelope + caps) by two parity rays in different directions. The
+// origins lie in a ball (centre c, radius ρ); an opening in a ball (q, r) is seen from them
+// within the cone of axis q − c and half-angle asin((ρ + r)/|q − c|); a dome node lies in the
+// cone of its centre and the largest angle to its corners. A node is culled only when its
+// cone misses every opening's cone by a margin, so no ray into it can cross an opening.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "common/sky_dome.h"
+#include "common/types.h"
+#include "precompute/openings.h"
+#include "precompute/ray_scene.h"
+
+namespace ca {
+
+struct Receiver;
+
+// The cones of one receiver.
+class ReceiverCulling {
+ public:
+  // Culls nothing.
+  ReceiverCulling() = default;
+  // One cone per opening sphere: unit axis, half-angle (the margin included).
+  ReceiverCulling(std::vector<Vec3> axes, const std::vector<double>& half_angles);
+
+  bool active() const { return active_; }
+  // Whether no direction within `half_angle` of unit `axis` meets an opening.
+  bool culled(const Vec3& axis, double half_angle) const;
+
+ private:
+  bool active_ = false;
+  std::vector<Vec3> axes_;         // unit, towards each opening sphere in front of the receiver
+  std::vector<double> cos_, sin_;  // of its cone's half-angle (the margin included)
+};
+
+class PortalCulling {
+ public:
+  // Culls nothing (the rays as without culling).
+  PortalCulling() = default;
+  // Finds the envelope and its openings.
+  PortalCulling(const RayScene& scene, const PatchMesh& mesh);
+
+  const Openings& openings() const { return openings_; }
+  bool in_envelope(PatchId patch) const { return envelope_[patch.value]; }
+  bool enabled() const { return enabled_; }
+  ReceiverCulling for_receiver(const Receiver& receiver) const;
+
+  // Whether a ray origin is inside the closed surface: every one of two parity rays crosses
+  // it an odd number of times. Public for the tests.
+  bool inside(const Vec3& origin) const;
+
+ private:
+  int crossings(const Vec3& origin, const Vec3& direction) const;
+
+  const RayScene* scene_ = nullptr;
+  std::vector<bool> envelope_;  // per patch
+  Openings openings_;
+  bool enabled_ = false;
+};
+
+// The half-angle of every node's cone about its centre, indexed by SkyNodeId::value.
+std::vector<double> node_half_angles(const SkyDome& dome);
+
+}  // namespace ca
