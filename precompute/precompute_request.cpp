@@ -41,6 +41,8 @@ void PrecomputeRequest::add_flags(CLI::App& app) {
   app.add_option("--threads", threads, "threads (0: all)");
   app.add_option("--exact-bounces", exact_bounces,
                  "bounces evaluated exactly from the transport rows instead of stored terms");
+  app.add_flag("--no-cull-openings", no_cull_openings,
+               "trace every dome node, also those no opening of the envelope is seen in");
   app.add_flag("--dry-run", dry_run,
                "read and patch the scene, print what would be modelled, exit");
   app.add_option("--report", report, "also write the report as JSON to this file");
@@ -59,6 +61,7 @@ PrecomputeSettings PrecomputeRequest::settings() const {
   if (sample_points) s.sample_points = *sample_points;
   if (threads) s.threads = *threads;
   if (exact_bounces) s.exact_bounces = *exact_bounces;
+  if (no_cull_openings) s.cull_openings = false;
   s.validate();
   if (!dry_run && output.empty()) throw InputError("-o OUT.h5 is required (or --dry-run)");
   return s;

@@ -17,7 +17,7 @@ struct PrecomputeRequest {
   std::string output;  // -o OUT.h5 (required unless --dry-run)
   std::string report;  // --report FILE (empty: none)
   std::string preset = "default";
-  bool dry_run = false, strict = false, quiet = false;
+  bool dry_run = false, strict = false, quiet = false, no_cull_openings = false;
   std::optional<double> patch_size, tolerance;
   std::optional<std::string> bounces;  // a number or "auto"
   std::optional<int> rays, sky_level, transfer_level, sample_points, threads, exact_bounces;
