@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <functional>
 
+#include "common/flag_values.h"
 #include "common/tool_main.h"
 #include "precompute/reference.h"
 #include "viewer/cpu_display.h"

@@ -20,6 +20,7 @@ add_library(ca_common STATIC
   eval_request.cpp
   csv_output.cpp
   atomic_write.cpp
+  flag_values.cpp
   hdr_image.cpp
   variant.cpp
   parallel.cpp

@@ -10,7 +10,6 @@ add_library(ca_viewer STATIC
   tone_map.cpp
   renderer.cpp
   stb_image_write.cpp
-  screenshot_request.cpp
   screenshot.cpp
   headless.cpp
   smooth_corners.cpp

@@ -23,9 +23,4 @@ struct ScreenshotRequest {
   EvalRequest eval;
 };
 
-// "1280x800" → width, height; InputError naming --size otherwise.
-void parse_size(const std::string& text, int* width, int* height);
-// "x,y,z" → Vec3; InputError naming the flag otherwise.
-Vec3 parse_point(const std::string& text, const char* flag);
-
 }  // namespace ca

@@ -8,6 +8,7 @@
 
 #include "common/colour.h"
 #include "common/error.h"
+#include "common/flag_values.h"
 #include "common/json_reader.h"
 #include "viewer/screenshot_request.h"
 

@@ -47,9 +47,4 @@ class PinholeCamera {
   Vec3 forward_, right_, image_up_;
 };
 
-// "X,Y,Z" in metres; InputError naming `flag` otherwise.
-Vec3 parse_point(const std::string& text, const char* flag);
-// "WxH", both in 1..16384; InputError naming --size otherwise.
-void parse_size(const std::string& text, int* width, int* height);
-
 }  // namespace ca::pathtrace

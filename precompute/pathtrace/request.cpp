@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "common/error.h"
+#include "common/flag_values.h"
 #include "common/hdr_image.h"
 #include "precompute/pathtrace/camera.h"
 #include "precompute/pathtrace/environment.h"

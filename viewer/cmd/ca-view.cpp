@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "common/error.h"
+#include "common/flag_values.h"
 #include "common/tool_main.h"
 #include "viewer/colour_card.h"
 #include "viewer/gl.h"

@@ -1,4 +1,4 @@
-#include "viewer/screenshot_request.h"
+#include "common/flag_values.h"
 
 #include <cmath>
 #include <sstream>
@@ -19,6 +19,8 @@ void parse_size(const std::string& text, int* width, int* height) {
   } catch (const std::exception&) {
     throw InputError("--size: expected WxH (e.g. 1280x800), got \"" + text + "\"");
   }
+  if (*width < 1 || *height < 1 || *width > 16384 || *height > 16384)
+    throw InputError("--size: width and height must lie in 1..16384, got \"" + text + "\"");
 }
 
 Vec3 parse_point(const std::string& text, const char* flag) {
