@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fails when a source, test, script or build file refers to a path outside the repository:
-# a folder beside the clone (../shared), a path above the source root, or an absolute path
-# into a particular machine's home or work folders. A fresh clone must build and pass alone.
+# a folder beside the clone (the shared one of our machines), a path above the source root, or
+# an absolute path into a particular machine's home or work folders. A fresh clone must build and pass alone.
 # Usage: repo_paths_test.sh REPO_ROOT
 set -euo pipefail
 root=${1:?usage: repo_paths_test.sh REPO_ROOT}
@@ -25,8 +25,8 @@ for f in "${files[@]}"; do
   esac
 done
 
-# ../shared (beside the clone), SOURCE_DIR followed by /.. (above the root), absolute paths into
-# machine-specific trees.
+# the shared folder beside the clone, SOURCE_DIR followed by /.. (above the root), absolute
+# paths into machine-specific trees.
 pattern='\.\./shared|SOURCE_DIR[}"]? *"?/\.\.|(^|[^A-Za-z0-9_.])/(work|home|root|scratch|mnt|Users)/'
 if ((${#checked[@]} == 0)); then
   echo "repo_paths_test: no files found under $root" >&2
