@@ -74,23 +74,15 @@ double median(std::vector<double> v) {
 // the tests' model is.
 const std::filesystem::path& window_room_without_facade() {
   static const std::filesystem::path path = [] {
-    const std::filesystem::path p =
-        std::filesystem::path(CA_BINARY_DIR) / "viewer-test-window-room-no-facade.h5";
-    if (!std::filesystem::exists(p)) {
-      Scene scene =
-          load_scene(std::filesystem::path(CA_SOURCE_DIR) / "examples/window-room/scene.json");
-      const std::optional<MaterialId> facade = scene.find_material("facade");
-      EXPECT_TRUE(facade.has_value());
-      const std::size_t before = scene.mesh.triangles.size();
-      std::erase_if(scene.mesh.triangles,
-                    [&](const Mesh::Triangle& t) { return t.material == *facade; });
-      EXPECT_LT(scene.mesh.triangles.size(), before);
-      PrecomputeSettings settings = PrecomputeSettings::preset_named("draft");
-      settings.sky_level = 3;
-      settings.rays = 64;
-      write_model(run_precompute(scene, settings, nullptr).model, p);
-    }
-    return p;
+    Scene scene =
+        load_scene(std::filesystem::path(CA_SOURCE_DIR) / "examples/window-room/scene.json");
+    const std::optional<MaterialId> facade = scene.find_material("facade");
+    EXPECT_TRUE(facade.has_value());
+    const std::size_t before = scene.mesh.triangles.size();
+    std::erase_if(scene.mesh.triangles,
+                  [&](const Mesh::Triangle& t) { return t.material == *facade; });
+    EXPECT_LT(scene.mesh.triangles.size(), before);
+    return test::precomputed_test_model(scene, "viewer-test-window-room-no-facade.h5");
   }();
   return path;
 }

@@ -11,18 +11,21 @@
 
 namespace ca::test {
 
+std::filesystem::path precomputed_test_model(const Scene& scene, const std::string& file_name) {
+  const std::filesystem::path p = std::filesystem::path(CA_BINARY_DIR) / file_name;
+  if (!std::filesystem::exists(p)) {
+    PrecomputeSettings settings = PrecomputeSettings::preset_named("draft");
+    settings.sky_level = 3;
+    settings.rays = 64;
+    write_model(run_precompute(scene, settings, nullptr).model, p);
+  }
+  return p;
+}
+
 const std::filesystem::path& window_room_model() {
-  static const std::filesystem::path path = [] {
-    const std::filesystem::path p = std::filesystem::path(CA_BINARY_DIR) / "viewer-test-window-room.h5";
-    if (!std::filesystem::exists(p)) {
-      const Scene scene = load_scene(std::filesystem::path(CA_SOURCE_DIR) / "examples/window-room/scene.json");
-      PrecomputeSettings settings = PrecomputeSettings::preset_named("draft");
-      settings.sky_level = 3;
-      settings.rays = 64;
-      write_model(run_precompute(scene, settings, nullptr).model, p);
-    }
-    return p;
-  }();
+  static const std::filesystem::path path = precomputed_test_model(
+      load_scene(std::filesystem::path(CA_SOURCE_DIR) / "examples/window-room/scene.json"),
+      "viewer-test-window-room.h5");
   return path;
 }
 

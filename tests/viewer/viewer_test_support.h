@@ -3,10 +3,16 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
+#include "common/scene.h"
 #include "viewer/egl_context.h"
 
 namespace ca::test {
+
+// `scene` precomputed with the viewer tests' draft settings (sky level 3, 64 rays) into
+// `file_name` in the build directory, unless that file is there already.
+std::filesystem::path precomputed_test_model(const Scene& scene, const std::string& file_name);
 
 // The window room of examples/, precomputed with draft settings (sky level 3, 64 rays).
 const std::filesystem::path& window_room_model();
