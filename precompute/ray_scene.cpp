@@ -248,10 +248,7 @@ Ray RayScene::spawn_ray(const Vec3& point, const Vec3& normal, const Vec3& direc
 }
 
 Ray RayScene::shadow_ray(const Vec3& point, const Vec3& normal, const Vec3& target) const {
-  const Vec3 towards = target - point;
-  const double side = glm::dot(towards, normal) >= 0 ? 1.0 : -1.0;
-  Ray ray;
-  ray.origin = point + (side * ray_epsilon(point)) * normal;
+  Ray ray = spawn_ray(point, normal, glm::normalize(target - point));
   const Vec3 span = target - ray.origin;
   const double length = glm::length(span);
   CA_CHECK_GT(length, 0.0);
