@@ -9,7 +9,7 @@
 #include <chrono>
 #include <cstring>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 extern char** environ;
 

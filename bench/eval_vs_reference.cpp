@@ -5,11 +5,11 @@
 #include <cstdio>
 #include <iostream>
 
-#include "common/compare.h"
-#include "common/error.h"
-#include "common/eval_request.h"
-#include "common/model_file.h"
-#include "common/tool_main.h"
+#include "common/base/error.h"
+#include "common/base/tool_main.h"
+#include "common/evaluation/compare.h"
+#include "common/evaluation/eval_request.h"
+#include "common/file/model_file.h"
 #include "precompute/reference.h"
 
 int main(int argc, char** argv) {

@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
 #include "precompute/form_factors.h"
 #include "tests/precompute/patch_grid.h"
 

@@ -13,8 +13,8 @@
 #include <iostream>
 
 #include "bench/tradeoff_sweep.h"
-#include "common/error.h"
-#include "common/tool_main.h"
+#include "common/base/error.h"
+#include "common/base/tool_main.h"
 
 namespace {
 

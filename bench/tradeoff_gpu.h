@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "bench/tradeoff_measure.h"
-#include "common/model.h"
+#include "common/evaluation/model.h"
 
 namespace ca {
 

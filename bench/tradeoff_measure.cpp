@@ -5,9 +5,9 @@
 #include <ctime>
 #include <random>
 
-#include "common/compare.h"
-#include "common/error.h"
-#include "common/sky_dome.h"
+#include "common/base/error.h"
+#include "common/evaluation/compare.h"
+#include "common/light/sky_dome.h"
 #include "precompute/reference.h"
 
 namespace ca {

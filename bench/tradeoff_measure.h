@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/evaluator.h"
-#include "common/model.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
 
 namespace ca {
 
@@ -32,7 +32,7 @@ struct EvalMeasurement {
   double material_edit_ms = 0;  // evaluate() after new materials, light kept
   double sky_edit_ms = 0;       // make_light_state() + evaluate() after a new daylight
   double reference_ms = 0;      // reference_solve(), once per case
-  // Worst over the cases; ΔE00 at one exposure as common/compare.h takes it.
+  // Worst over the cases; ΔE00 at one exposure as common/evaluation/compare.h takes it.
   double max_delta_e = 0;
   double p95_delta_e = 0;
   double max_relative_illuminance = 0;

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "common/scene.h"
+#include "common/scene/scene.h"
 
 namespace ca {
 namespace {

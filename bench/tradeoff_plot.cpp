@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 namespace {

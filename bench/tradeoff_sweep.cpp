@@ -11,10 +11,10 @@
 #include "bench/child_process.h"
 #include "bench/tradeoff_gpu.h"
 #include "bench/tradeoff_plot.h"
-#include "common/atomic_write.h"
-#include "common/error.h"
-#include "common/example_scenes.h"
-#include "common/model_file.h"
+#include "common/base/error.h"
+#include "common/file/atomic_write.h"
+#include "common/file/model_file.h"
+#include "common/scene/example_scenes.h"
 
 namespace ca {
 namespace {

@@ -13,10 +13,10 @@
 #include <sstream>
 
 #include "bench/truth_compare.h"
-#include "common/error.h"
-#include "common/sun.h"
-#include "common/tool_main.h"
-#include "common/variant.h"
+#include "common/base/error.h"
+#include "common/base/tool_main.h"
+#include "common/evaluation/variant.h"
+#include "common/light/sun.h"
 #include "precompute/precompute.h"
 
 namespace {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <limits>
 
-#include "common/colour.h"
-#include "common/error.h"
+#include "common/base/error.h"
+#include "common/colour/colour.h"
 #include "precompute/pathtrace/environment.h"
 #include "precompute/pathtrace/integrator.h"
 #include "precompute/pathtrace/render.h"

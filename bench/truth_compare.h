@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "common/evaluator.h"
-#include "common/model.h"
-#include "common/scene.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
+#include "common/scene/scene.h"
 #include "precompute/pathtrace/point_estimates.h"
 #include "precompute/pathtrace/tables.h"
 
@@ -82,7 +82,7 @@ struct Errors {
 
 // One preset's evaluation against the truth. The probes are compared as a viewer shows them
 // at one exposure: luminance divided by the truth's 95th-percentile probe luminance (white),
-// CIEDE2000 of the two colours (common/colour.h); probes darker than 1e-3 of white in the
+// CIEDE2000 of the two colours (common/colour/colour.h); probes darker than 1e-3 of white in the
 // truth (under a box, in contact) and probes without a patch are left out.
 Errors compare_to_truth(const Model& model, const Evaluation& evaluation,
                         const std::vector<int>& probe_patch,

@@ -11,8 +11,8 @@
 #include <cstdio>
 #include <functional>
 
-#include "common/flag_values.h"
-#include "common/tool_main.h"
+#include "common/base/flag_values.h"
+#include "common/base/tool_main.h"
 #include "precompute/reference.h"
 #include "viewer/cpu_display.h"
 #include "viewer/headless.h"

@@ -1,42 +1,49 @@
-# ca_common: scene, patches, sky and sun, colour, the file schema and the CPU evaluator.
+# ca_common: scene, patches, sky and sun, colour, the file schema and the CPU evaluator, one
+# sub-folder per concept.
 # No MPI, Embree or GL calls here. HDF5 is the parallel build (the only one installed next
 # to it), used through its serial interface only.
 add_library(ca_common STATIC
-  error.cpp
-  json_locator.cpp
-  messages.cpp
-  text_file.cpp
-  json_reader.cpp
-  obj_reader.cpp
-  triangulate.cpp
-  scene.cpp
-  h5.cpp
-  model_file.cpp
-  sun.cpp
-  colour.cpp
-  icc.cpp
-  equations.cpp
-  evaluator.cpp
-  eval_request.cpp
-  csv_output.cpp
-  atomic_write.cpp
-  flag_values.cpp
-  hdr_image.cpp
-  variant.cpp
-  parallel.cpp
-  compare.cpp
-  cie_sky.cpp
-  sky_dome.cpp
-  region_mesher.cpp
-  patches.cpp
-  example_scenes.cpp
-  tool_main.cpp
+  # base/: errors, messages, threads, the tools' one way out
+  base/error.cpp
+  base/flag_values.cpp
+  base/messages.cpp
+  base/parallel.cpp
+  base/tool_main.cpp
+  # scene/: scene.json, OBJ/MTL, triangles and patches, the examples
+  scene/example_scenes.cpp
+  scene/obj_reader.cpp
+  scene/patches.cpp
+  scene/region_mesher.cpp
+  scene/scene.cpp
+  scene/triangulate.cpp
+  # light/: sky, sky dome and sun
+  light/cie_sky.cpp
+  light/sky_dome.cpp
+  light/sun.cpp
+  # colour/: colour maths and ICC
+  colour/colour.cpp
+  colour/icc.cpp
+  # file/: HDF5, the model file, CSV/JSON/HDR and safe writes
+  file/atomic_write.cpp
+  file/csv_output.cpp
+  file/h5.cpp
+  file/hdr_image.cpp
+  file/json_locator.cpp
+  file/json_reader.cpp
+  file/model_file.cpp
+  file/text_file.cpp
+  # evaluation/: the equations, the CPU evaluator and what edits them
+  evaluation/compare.cpp
+  evaluation/equations.cpp
+  evaluation/eval_request.cpp
+  evaluation/evaluator.cpp
+  evaluation/variant.cpp
 )
 target_include_directories(ca_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_common
   PUBLIC glm::glm ca_hdf5
   PRIVATE ca_warnings CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::LCMS2)
-# HDR images (common/hdr_image.h): OpenEXR for .exr.
+# HDR images (common/file/hdr_image.h): OpenEXR for .exr.
 find_package(OpenEXR REQUIRED CONFIG)
 target_link_libraries(ca_common PRIVATE OpenEXR::OpenEXR)
 

@@ -2,8 +2,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "common/error.h"
-#include "common/model_file.h"
+#include "common/base/error.h"
+#include "common/file/model_file.h"
 #include "fuzz/fuzz_target.h"
 #include "fuzz/scratch_dir.h"
 

@@ -1,8 +1,8 @@
 // OBJ (and the MTL files it names, none here): any text is parsed or refused.
 #include <string_view>
 
-#include "common/error.h"
-#include "common/obj_reader.h"
+#include "common/base/error.h"
+#include "common/scene/obj_reader.h"
 #include "fuzz/fuzz_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,8 +1,8 @@
 // scene.json: any bytes as the scene file, beside a small valid room.obj + room.mtl.
 #include <fstream>
 
-#include "common/error.h"
-#include "common/scene.h"
+#include "common/base/error.h"
+#include "common/scene/scene.h"
 #include "fuzz/fuzz_target.h"
 #include "fuzz/scratch_dir.h"
 

@@ -2,8 +2,8 @@
 // material.
 #include <string>
 
-#include "common/error.h"
-#include "common/variant.h"
+#include "common/base/error.h"
+#include "common/evaluation/variant.h"
 #include "fuzz/fuzz_target.h"
 
 namespace {

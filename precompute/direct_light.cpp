@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/cie_sky.h"
-#include "common/error.h"
+#include "common/base/error.h"
+#include "common/light/cie_sky.h"
 
 namespace ca {
 

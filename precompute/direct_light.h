@@ -18,8 +18,8 @@
 #include <functional>
 #include <vector>
 
-#include "common/sky_dome.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/light/sky_dome.h"
 #include "precompute/portal_culling.h"
 #include "precompute/ray_scene.h"
 

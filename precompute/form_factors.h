@@ -25,7 +25,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/patches.h"
+#include "common/scene/patches.h"
 #include "precompute/ray_scene.h"
 
 namespace ca {

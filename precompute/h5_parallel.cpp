@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <array>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca::h5 {
 

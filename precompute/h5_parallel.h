@@ -1,4 +1,4 @@
-// Parallel HDF5 output over common/h5.h: MPI-IO file access, collective transfers, and
+// Parallel HDF5 output over common/file/h5.h: MPI-IO file access, collective transfers, and
 // block writes in which each rank contributes a contiguous run of rows at an offset given
 // by an exclusive prefix sum of the ranks' row counts (rank order = row order).
 //
@@ -27,7 +27,7 @@
 
 // Brings <mpi.h> too: HDF5's parallel build includes it after defining OMPI_SKIP_MPICXX, so
 // the MPI C++ bindings (and libmpi_cxx) stay out. Including <mpi.h> before it would not.
-#include "common/h5.h"
+#include "common/file/h5.h"
 
 #ifndef H5_HAVE_PARALLEL
 #error "precompute needs the parallel HDF5 build (Debian: libhdf5-openmpi-dev)"

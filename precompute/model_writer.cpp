@@ -1,6 +1,6 @@
 #include "precompute/model_writer.h"
 
-#include "common/atomic_write.h"
+#include "common/file/atomic_write.h"
 #include "precompute/distribution.h"
 #include "precompute/h5_parallel.h"
 

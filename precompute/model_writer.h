@@ -8,14 +8,14 @@
 
 #include <filesystem>
 
-#include "common/model.h"
-#include "common/model_file.h"
+#include "common/evaluation/model.h"
+#include "common/file/model_file.h"
 
 namespace ca {
 
 // Collective. `local` as run_precompute(..., comm) returns it (ranks in rank order hold
 // consecutive receiver ranges). Written under one temporary beside `path` (rank 0's
-// unique_temp_path, common/atomic_write.h) and renamed by rank 0 only after
+// unique_temp_path, common/file/atomic_write.h) and renamed by rank 0 only after
 // every rank finished and `complete` is set. Throws h5::Error / InternalError like
 // write_model(); a rank that throws leaves the others in a collective, so callers abort the
 // job (MPI_Abort), which leaves at most the temporary ("path.tmp.PID.RANDOM").

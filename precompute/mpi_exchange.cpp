@@ -4,7 +4,7 @@
 #include <cstring>
 #include <limits>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "precompute/distribution.h"
 
 namespace ca {

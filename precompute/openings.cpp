@@ -6,7 +6,7 @@
 #include <numeric>
 #include <utility>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 

@@ -16,8 +16,8 @@
 #include <functional>
 #include <vector>
 
-#include "common/patches.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/scene/patches.h"
 
 namespace ca {
 

@@ -1,5 +1,7 @@
 #include "precompute/precompute.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,10 +13,8 @@
 #include <ostream>
 #include <unordered_map>
 
-#include <sys/resource.h>
-
-#include "common/error.h"
-#include "common/sky_dome.h"
+#include "common/base/error.h"
+#include "common/light/sky_dome.h"
 #include "precompute/direct_light.h"
 #include "precompute/distribution.h"
 #include "precompute/form_factors.h"

@@ -6,14 +6,13 @@
 
 #include <cstdint>
 #include <iosfwd>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
-#include "common/model.h"
-#include "common/patches.h"
-#include "common/scene.h"
+#include "common/evaluation/model.h"
+#include "common/scene/patches.h"
+#include "common/scene/scene.h"
 
 namespace ca {
 

@@ -3,7 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <stdexcept>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 

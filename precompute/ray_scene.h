@@ -28,9 +28,9 @@
 #include <string>
 #include <vector>
 
-#include "common/parallel.h"
-#include "common/patches.h"
-#include "common/types.h"
+#include "common/base/parallel.h"
+#include "common/base/types.h"
+#include "common/scene/patches.h"
 
 namespace ca {
 

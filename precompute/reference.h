@@ -5,8 +5,8 @@
 // "re-run the radiosity" that users do today.
 #pragma once
 
-#include "common/evaluator.h"
-#include "common/model.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
 
 namespace ca {
 

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <ostream>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "precompute/ray_scene.h"
 
 namespace ca {

@@ -15,8 +15,8 @@
 #include <iosfwd>
 #include <vector>
 
-#include "common/equations.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/evaluation/equations.h"
 
 namespace ca {
 

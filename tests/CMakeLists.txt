@@ -215,7 +215,7 @@ add_test(NAME repo.PathCheckCatchesSharedFolder
 set_tests_properties(repo.PathCheckCatchesSharedFolder PROPERTIES PASS_REGULAR_EXPRESSION
   "x_test.cpp:1:.*exit=1")
 
-# One way out of every tool (common/tool_main.h): --help 0, a bogus flag 1, bad input 1 with
+# One way out of every tool (common/base/tool_main.h): --help 0, a bogus flag 1, bad input 1 with
 # one message. The arguments after the executable give the tool bad input.
 function(ca_exit_code_test name)
   add_test(NAME exit_codes.${name}

@@ -5,7 +5,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <limits>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 

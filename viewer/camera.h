@@ -10,8 +10,8 @@
 #include <optional>
 #include <string>
 
-#include "common/model.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/evaluation/model.h"
 
 namespace ca {
 

@@ -13,9 +13,9 @@
 #include <ostream>
 #include <sstream>
 
-#include "common/atomic_write.h"
-#include "common/eval_request.h"
-#include "common/model_file.h"
+#include "common/evaluation/eval_request.h"
+#include "common/file/atomic_write.h"
+#include "common/file/model_file.h"
 #include "viewer/headless.h"
 #include "viewer/tone_map.h"
 

@@ -11,7 +11,7 @@
 // The numbers:
 // - Pure colour: the material's linear reflectance ρ (MaterialState), as encoded 8-bit
 //   sRGB and hex, CIELab (D65) and LRV = 100·Y, the CIE 1931 luminance factor of ρ (D65,
-//   sRGB white = 100; common/colour.h lrv()).
+//   sRGB white = 100; common/colour/colour.h lrv()).
 // - Lit appearance: the area-weighted mean radiosity B̄ = Σ A_i B_i / Σ A_i over the
 //   material's patches in the selection; its radiance B̄/π (cd/m² per channel) drawn in the
 //   room view's display model exactly as a flat-shaded screenshot draws a patch
@@ -27,11 +27,11 @@
 #include <string>
 #include <vector>
 
-#include "common/colour.h"
-#include "common/evaluator.h"
-#include "common/icc.h"
-#include "common/model.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/colour/colour.h"
+#include "common/colour/icc.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
 #include "viewer/renderer.h"
 #include "viewer/screenshot_request.h"
 

@@ -1,4 +1,4 @@
-// The CPU evaluator (common/evaluator.h) as the viewer's source of display values, for
+// The CPU evaluator (common/evaluation/evaluator.h) as the viewer's source of display values, for
 // machines whose OpenGL is a software renderer: there the compute shaders run on the same
 // CPU far slower than the evaluator's own loops (bench-viewer-latency measures both). It
 // holds the whole model, rows included, in CPU memory.
@@ -6,9 +6,9 @@
 
 #include <memory>
 
-#include "common/evaluator.h"
-#include "common/model.h"
-#include "common/sky_dome.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
+#include "common/light/sky_dome.h"
 #include "viewer/display_source.h"
 
 namespace ca {

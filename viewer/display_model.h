@@ -9,7 +9,7 @@
 //   2. Adapting light: the mean chromaticity of the light falling on what is in view (per
 //      visible pixel the irradiance of its surface, divided by its luminance, so that a
 //      bright window does not outweigh the room and surface colours do not count), and
-//      CAT16 (common/colour.h) from it to D65 with CAM16's degree of adaptation D(La).
+//      CAT16 (common/colour/colour.h) from it to D65 with CAM16's degree of adaptation D(La).
 //   3. Luminance: Ward's (1994) contrast-based scale factor, a model of the visibility of
 //      contrast at the eye's adaptation level (Blackwell's threshold data):
 //        Ld = sf·L,  sf = [(1.219 + (Ldmax/2)^0.4) / (1.219 + La^0.4)]^2.5,
@@ -31,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "common/types.h"
+#include "common/base/types.h"
 #include "viewer/tone_map.h"
 
 namespace ca {

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "common/evaluator.h"
-#include "common/model.h"
-#include "common/sky_dome.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
+#include "common/light/sky_dome.h"
 #include "viewer/gl.h"
 
 namespace ca {
@@ -46,9 +46,9 @@ class DisplaySource {
 };
 
 // Per patch: 0 for opaque patches; for glazing, τ times the unobstructed daylight on its
-// front (common/evaluator.h unobstructed_irradiance), i.e. the window as if the outside were
-// uniformly bright — the viewer does not draw the sky itself. The front is the side the
-// pane's normal points to.
+// front (common/evaluation/evaluator.h unobstructed_irradiance), i.e. the window as if the outside
+// were uniformly bright — the viewer does not draw the sky itself. The front is the side the pane's
+// normal points to.
 std::vector<Rgb> glazing_view(const Model& tables, const SkyDome& dome, const LightState& light,
                               const MaterialState& materials);
 

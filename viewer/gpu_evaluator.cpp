@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "viewer/gpu_shaders.h"
 
 namespace ca {

@@ -1,6 +1,6 @@
 // Evaluation of the symbolic equations in compute shaders: the same sums, in the same
-// order of bounces, as the CPU evaluator (common/evaluator.h) — direct sky and sun from the
-// visibility trees, bounce-0 terms, the exact bounces as sweeps over the transport rows, the
+// order of bounces, as the CPU evaluator (common/evaluation/evaluator.h) — direct sky and sun from
+// the visibility trees, bounce-0 terms, the exact bounces as sweeps over the transport rows, the
 // stored groups, one more sweep and the scene-wide decay closure of the tail.
 //
 // Separable evaluation (docs/viewer.md): the light part of every run of equal monomial
@@ -18,7 +18,7 @@
 #include <memory>
 #include <vector>
 
-#include "common/evaluator.h"
+#include "common/evaluation/evaluator.h"
 #include "viewer/display_source.h"
 #include "viewer/gl.h"
 #include "viewer/gpu_model.h"

@@ -4,7 +4,7 @@
 #include <limits>
 #include <span>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 

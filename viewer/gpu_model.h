@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "common/model_file.h"
+#include "common/file/model_file.h"
 #include "viewer/gl.h"
 
 namespace ca {

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <ostream>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "viewer/script.h"
 #include "viewer/session.h"
 

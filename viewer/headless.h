@@ -9,10 +9,10 @@
 #include <memory>
 #include <string>
 
-#include "common/eval_request.h"
-#include "common/evaluator.h"
-#include "common/model_file.h"
-#include "common/sky_dome.h"
+#include "common/evaluation/eval_request.h"
+#include "common/evaluation/evaluator.h"
+#include "common/file/model_file.h"
+#include "common/light/sky_dome.h"
 #include "viewer/egl_context.h"
 #include "viewer/gpu_evaluator.h"
 #include "viewer/gpu_model.h"

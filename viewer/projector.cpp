@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <ostream>
 
-#include "common/error.h"
-#include "common/json_reader.h"
-#include "common/model_file.h"
+#include "common/base/error.h"
+#include "common/file/json_reader.h"
+#include "common/file/model_file.h"
 #include "viewer/headless.h"
 
 namespace ca {

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "common/eval_request.h"
-#include "common/evaluator.h"
-#include "common/model.h"
+#include "common/evaluation/eval_request.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
 #include "viewer/projector_calibration.h"
 #include "viewer/renderer.h"
 #include "viewer/smooth_corners.h"

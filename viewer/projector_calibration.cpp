@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "common/json_reader.h"
+#include "common/file/json_reader.h"
 
 namespace ca {
 

@@ -14,7 +14,7 @@
 #include <optional>
 #include <string>
 
-#include "common/types.h"
+#include "common/base/types.h"
 #include "viewer/camera.h"
 #include "viewer/projector_compensation.h"
 

@@ -15,7 +15,7 @@
 #include <array>
 #include <vector>
 
-#include "common/types.h"
+#include "common/base/types.h"
 
 namespace ca {
 

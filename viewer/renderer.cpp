@@ -8,7 +8,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <memory>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "viewer/smooth_corners.h"
 
 namespace ca {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "common/model.h"
+#include "common/evaluation/model.h"
 #include "viewer/camera.h"
 #include "viewer/display_model.h"
 #include "viewer/gl.h"

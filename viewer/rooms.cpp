@@ -8,7 +8,7 @@
 #include <numeric>
 #include <unordered_map>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 

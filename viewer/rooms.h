@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "common/model.h"
-#include "common/model_file.h"
+#include "common/evaluation/model.h"
+#include "common/file/model_file.h"
 
 namespace ca {
 

@@ -4,8 +4,8 @@
 #include <filesystem>
 #include <ostream>
 
-#include "common/error.h"
-#include "common/hdr_image.h"
+#include "common/base/error.h"
+#include "common/file/hdr_image.h"
 #include "viewer/headless.h"
 
 namespace ca {

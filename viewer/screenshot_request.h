@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "common/eval_request.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/evaluation/eval_request.h"
 #include "viewer/camera.h"
 #include "viewer/renderer.h"
 

@@ -6,10 +6,10 @@
 #include <ostream>
 #include <sstream>
 
-#include "common/colour.h"
-#include "common/error.h"
-#include "common/flag_values.h"
-#include "common/json_reader.h"
+#include "common/base/error.h"
+#include "common/base/flag_values.h"
+#include "common/colour/colour.h"
+#include "common/file/json_reader.h"
 #include "viewer/screenshot_request.h"
 
 namespace ca {

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <ostream>
 
-#include "common/error.h"
-#include "common/json_reader.h"
+#include "common/base/error.h"
+#include "common/file/json_reader.h"
 #include "viewer/cpu_display.h"
 
 namespace ca {

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "common/eval_request.h"
-#include "common/model_file.h"
-#include "common/variant.h"
+#include "common/evaluation/eval_request.h"
+#include "common/evaluation/variant.h"
+#include "common/file/model_file.h"
 #include "viewer/camera.h"
 #include "viewer/colour_card.h"
 #include "viewer/gpu_evaluator.h"

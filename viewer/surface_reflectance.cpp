@@ -4,8 +4,8 @@
 
 #include <memory>
 
-#include "common/colour.h"
-#include "common/json_reader.h"
+#include "common/colour/colour.h"
+#include "common/file/json_reader.h"
 
 namespace ca {
 

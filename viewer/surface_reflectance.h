@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "common/model.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/evaluation/model.h"
 
 namespace ca {
 

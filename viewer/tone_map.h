@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/types.h"
+#include "common/base/types.h"
 
 namespace ca {
 

@@ -15,10 +15,10 @@
 #include <ostream>
 #include <sstream>
 
-#include "common/cie_sky.h"
-#include "common/colour.h"
-#include "common/error.h"
-#include "common/json_reader.h"
+#include "common/base/error.h"
+#include "common/colour/colour.h"
+#include "common/file/json_reader.h"
+#include "common/light/cie_sky.h"
 #include "viewer/gl.h"
 #include "viewer/script.h"
 #include "viewer/session.h"

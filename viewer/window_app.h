@@ -7,7 +7,7 @@
 #include <iosfwd>
 #include <string>
 
-#include "common/eval_request.h"
+#include "common/evaluation/eval_request.h"
 #include "viewer/projector.h"
 #include "viewer/session.h"
 

@@ -3,11 +3,11 @@
 #include <chrono>
 #include <iostream>
 
-#include "common/csv_output.h"
-#include "common/eval_request.h"
-#include "common/evaluator.h"
-#include "common/model_file.h"
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
+#include "common/evaluation/eval_request.h"
+#include "common/evaluation/evaluator.h"
+#include "common/file/csv_output.h"
+#include "common/file/model_file.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"Evaluates the symbolic radiosity equations of a precomputed file on the CPU."};

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "common/example_scenes.h"
-#include "common/patches.h"
-#include "common/scene.h"
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
+#include "common/scene/example_scenes.h"
+#include "common/scene/patches.h"
+#include "common/scene/scene.h"
 
 namespace {
 

@@ -5,9 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "common/cie_sky.h"
-#include "common/error.h"
-#include "common/tool_main.h"
+#include "common/base/error.h"
+#include "common/base/tool_main.h"
+#include "common/light/cie_sky.h"
 
 namespace {
 

@@ -5,8 +5,8 @@
 #include <optional>
 #include <string>
 
-#include "common/sun.h"
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
+#include "common/light/sun.h"
 
 namespace {
 

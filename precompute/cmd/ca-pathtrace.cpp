@@ -2,7 +2,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
 #include "precompute/pathtrace/request.h"
 
 int main(int argc, char** argv) {

@@ -11,11 +11,11 @@
 #include <optional>
 #include <thread>
 
-#include "common/atomic_write.h"
-#include "common/error.h"
-#include "common/model_file.h"
-#include "common/scene.h"
-#include "common/tool_main.h"
+#include "common/base/error.h"
+#include "common/base/tool_main.h"
+#include "common/file/atomic_write.h"
+#include "common/file/model_file.h"
+#include "common/scene/scene.h"
 #include "precompute/distribution.h"
 #include "precompute/model_writer.h"
 #include "precompute/precompute.h"

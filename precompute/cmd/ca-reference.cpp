@@ -3,10 +3,10 @@
 #include <chrono>
 #include <iostream>
 
-#include "common/csv_output.h"
-#include "common/eval_request.h"
-#include "common/model_file.h"
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
+#include "common/evaluation/eval_request.h"
+#include "common/file/csv_output.h"
+#include "common/file/model_file.h"
 #include "precompute/reference.h"
 
 int main(int argc, char** argv) {

@@ -5,7 +5,7 @@
 #include <limits>
 #include <sstream>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca::pathtrace {
 

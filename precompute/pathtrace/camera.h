@@ -8,8 +8,8 @@
 #include <optional>
 #include <string>
 
-#include "common/scene.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/scene/scene.h"
 
 namespace ca::pathtrace {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/error.h"
-#include "common/sun.h"
+#include "common/base/error.h"
+#include "common/light/sun.h"
 
 namespace ca::pathtrace {
 

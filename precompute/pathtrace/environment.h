@@ -1,17 +1,17 @@
 // What a ray that leaves the scene sees (docs/pathtrace.md, "Environment"):
 // - above the horizon (d_z ≥ 0) the CIE general sky, its luminance evaluated for that very
-//   direction (common/cie_sky.h), tinted;
+//   direction (common/light/cie_sky.h), tinted;
 // - below it (d_z < 0) the ground: a uniform Lambertian of radiance ρ_g (E_dh + E_sun,h) / π,
-//   the same definition as the precompute's (common/evaluator.cpp, make_light_state): no
+//   the same definition as the precompute's (common/evaluation/evaluator.cpp, make_light_state): no
 //   ground geometry, just the lower hemisphere of directions;
 // - the sun as a disc of 0.533° with uniform radiance E_sun,n / Ω_disc. It is NOT part of
 //   sky_or_ground(): the integrator reaches it only by sampling the disc (next-event
 //   estimation), so nothing is counted twice.
 #pragma once
 
-#include "common/cie_sky.h"
-#include "common/evaluator.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/evaluation/evaluator.h"
+#include "common/light/cie_sky.h"
 
 namespace ca::pathtrace {
 
@@ -20,7 +20,7 @@ inline constexpr double kSunDiscDiameterDeg = 0.533;
 class Environment {
  public:
   // The sun's direct normal illuminance is `day.sun_normal_lx`, or the clear-sky model
-  // of common/sun.h at the sun's altitude; none with the sun off or below the horizon.
+  // of common/light/sun.h at the sun's altitude; none with the sun off or below the horizon.
   Environment(const Daylight& day, double ground_reflectance);
 
   // Radiance (cd/m² per channel) of unit direction `d` leaving the scene, the sun excluded.

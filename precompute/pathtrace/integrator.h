@@ -16,8 +16,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "common/evaluator.h"
-#include "common/scene.h"
+#include "common/evaluation/evaluator.h"
+#include "common/scene/scene.h"
 #include "precompute/pathtrace/environment.h"
 #include "precompute/pathtrace/sampler.h"
 #include "precompute/pathtrace/tracer_scene.h"

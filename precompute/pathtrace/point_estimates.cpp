@@ -8,8 +8,8 @@
 #include <mutex>
 #include <ostream>
 
-#include "common/error.h"
-#include "common/parallel.h"
+#include "common/base/error.h"
+#include "common/base/parallel.h"
 #include "precompute/progress.h"
 
 namespace ca::pathtrace {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "common/types.h"
+#include "common/base/types.h"
 #include "precompute/pathtrace/sampler.h"
 
 namespace ca::pathtrace {

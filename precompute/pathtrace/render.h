@@ -4,8 +4,8 @@
 #include <iosfwd>
 #include <vector>
 
-#include "common/hdr_image.h"
-#include "common/scene.h"
+#include "common/file/hdr_image.h"
+#include "common/scene/scene.h"
 #include "precompute/pathtrace/camera.h"
 #include "precompute/pathtrace/integrator.h"
 #include "precompute/pathtrace/point_estimates.h"

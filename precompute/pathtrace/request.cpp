@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <ostream>
 
-#include "common/error.h"
-#include "common/flag_values.h"
-#include "common/hdr_image.h"
+#include "common/base/error.h"
+#include "common/base/flag_values.h"
+#include "common/file/hdr_image.h"
 #include "precompute/pathtrace/camera.h"
 #include "precompute/pathtrace/environment.h"
 #include "precompute/pathtrace/integrator.h"

@@ -1,5 +1,5 @@
 // The flags of ca-pathtrace and the run they ask for: the scene, the ca-eval flags for
-// materials and light (common/eval_request.h), the outputs, the sample budget.
+// materials and light (common/evaluation/eval_request.h), the outputs, the sample budget.
 #pragma once
 
 #include <cstdint>
@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
-#include "common/eval_request.h"
-#include "common/model.h"
-#include "common/scene.h"
+#include "common/evaluation/eval_request.h"
+#include "common/evaluation/model.h"
+#include "common/scene/scene.h"
 
 namespace CLI {
 class App;

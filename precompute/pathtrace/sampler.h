@@ -5,7 +5,7 @@
 
 #include <cstdint>
 
-#include "common/types.h"
+#include "common/base/types.h"
 
 namespace ca::pathtrace {
 

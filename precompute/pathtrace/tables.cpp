@@ -8,8 +8,8 @@
 #include <ostream>
 #include <sstream>
 
-#include "common/atomic_write.h"
-#include "common/error.h"
+#include "common/base/error.h"
+#include "common/file/atomic_write.h"
 
 namespace ca::pathtrace {
 

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "common/scene.h"
+#include "common/scene/scene.h"
 #include "precompute/pathtrace/point_estimates.h"
 #include "precompute/pathtrace/tracer_scene.h"
 

@@ -15,8 +15,8 @@
 #include <limits>
 #include <vector>
 
-#include "common/scene.h"
-#include "common/types.h"
+#include "common/base/types.h"
+#include "common/scene/scene.h"
 
 namespace ca::pathtrace {
 

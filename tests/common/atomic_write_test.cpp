@@ -1,4 +1,4 @@
-#include "common/atomic_write.h"
+#include "common/file/atomic_write.h"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "tests/temp_files.h"
 
 namespace ca {

@@ -1,11 +1,11 @@
-#include "common/cie_sky.h"
+#include "common/light/cie_sky.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/colour.h"
+#include "common/colour/colour.h"
 
 #include <gtest/gtest.h>
 

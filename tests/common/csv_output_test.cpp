@@ -1,4 +1,4 @@
-#include "common/csv_output.h"
+#include "common/file/csv_output.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,6 +1,6 @@
-#include <gtest/gtest.h>
+#include "common/evaluation/equations.h"
 
-#include "common/equations.h"
+#include <gtest/gtest.h>
 
 namespace ca {
 namespace {

@@ -1,7 +1,8 @@
+#include "common/base/error.h"
+
 #include <gtest/gtest.h>
 
-#include "common/error.h"
-#include "common/types.h"
+#include "common/base/types.h"
 
 namespace ca {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/example_scenes.h"
+#include "common/scene/example_scenes.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <sstream>
 #include <string>
 
-#include "common/patches.h"
-#include "common/scene.h"
+#include "common/scene/patches.h"
+#include "common/scene/scene.h"
 
 namespace ca {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/h5.h"
+#include "common/file/h5.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,11 +1,11 @@
-#include "common/hdr_image.h"
+#include "common/file/hdr_image.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "tests/input_error_message.h"
 
 namespace ca {

@@ -1,4 +1,4 @@
-#include "common/icc.h"
+#include "common/colour/icc.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "common/colour.h"
-#include "common/error.h"
+#include "common/base/error.h"
+#include "common/colour/colour.h"
 
 namespace ca {
 namespace {

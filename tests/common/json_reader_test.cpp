@@ -1,11 +1,11 @@
-#include "common/json_reader.h"
+#include "common/file/json_reader.h"
 
 #include <gtest/gtest.h>
 
 #include <functional>
 #include <string>
 
-#include "common/json_locator.h"
+#include "common/file/json_locator.h"
 #include "tests/input_error_message.h"
 
 namespace ca {

@@ -1,4 +1,4 @@
-#include "common/model_file.h"
+#include "common/file/model_file.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,7 +15,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/error.h"
+#include "common/base/error.h"
 #include "tests/temp_files.h"
 
 namespace ca {

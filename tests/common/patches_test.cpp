@@ -1,4 +1,4 @@
-#include "common/patches.h"
+#include "common/scene/patches.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/region_mesher.h"
+#include "common/scene/region_mesher.h"
 
 namespace ca {
 namespace {

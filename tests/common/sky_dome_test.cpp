@@ -1,4 +1,4 @@
-#include "common/sky_dome.h"
+#include "common/light/sky_dome.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <random>
 
-#include "common/cie_sky.h"
-#include "common/error.h"
+#include "common/base/error.h"
+#include "common/light/cie_sky.h"
 
 namespace ca {
 namespace {

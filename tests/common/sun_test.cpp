@@ -1,11 +1,11 @@
-#include "common/sun.h"
+#include "common/light/sun.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 namespace {

@@ -1,4 +1,4 @@
-#include "common/tool_main.h"
+#include "common/base/tool_main.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/error.h"
+#include "common/base/error.h"
 
 namespace ca {
 namespace {

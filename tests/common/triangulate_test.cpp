@@ -1,4 +1,4 @@
-#include "common/triangulate.h"
+#include "common/scene/triangulate.h"
 
 #include <gtest/gtest.h>
 

@@ -1,11 +1,11 @@
-#include "common/variant.h"
+#include "common/evaluation/variant.h"
 
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "common/error.h"
-#include "common/sky_dome.h"
+#include "common/base/error.h"
+#include "common/light/sky_dome.h"
 #include "tests/input_error_message.h"
 #include "tests/temp_files.h"
 

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "common/evaluator.h"
-#include "common/model.h"
-#include "common/scene.h"
+#include "common/evaluation/evaluator.h"
+#include "common/evaluation/model.h"
+#include "common/scene/scene.h"
 #include "precompute/precompute.h"
 #include "precompute/reference.h"
 

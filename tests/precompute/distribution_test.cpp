@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "common/sky_dome.h"
+#include "common/light/sky_dome.h"
 #include "precompute/direct_light.h"
 #include "precompute/ray_scene.h"
 #include "tests/precompute/patch_grid.h"

@@ -19,9 +19,9 @@
 #include <random>
 #include <string>
 
-#include "common/cie_sky.h"
-#include "common/compare.h"
-#include "common/example_scenes.h"
+#include "common/evaluation/compare.h"
+#include "common/light/cie_sky.h"
+#include "common/scene/example_scenes.h"
 #include "tests/precompute/code_scene.h"
 
 namespace ca {

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "common/atomic_write.h"
+#include "common/file/atomic_write.h"
 #include "precompute/distribution.h"
 #include "tests/temp_files.h"
 

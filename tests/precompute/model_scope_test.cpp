@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <set>
 
-#include "common/compare.h"
-#include "common/sky_dome.h"
+#include "common/evaluation/compare.h"
+#include "common/light/sky_dome.h"
 #include "tests/precompute/code_scene.h"
 
 namespace ca {

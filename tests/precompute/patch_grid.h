@@ -4,7 +4,7 @@
 
 #include <functional>
 
-#include "common/patches.h"
+#include "common/scene/patches.h"
 #include "precompute/form_factors.h"
 
 namespace ca::test {

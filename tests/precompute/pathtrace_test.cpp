@@ -12,9 +12,9 @@
 #include <memory>
 #include <sstream>
 
-#include "common/cie_sky.h"
-#include "common/error.h"
-#include "common/hdr_image.h"
+#include "common/base/error.h"
+#include "common/file/hdr_image.h"
+#include "common/light/cie_sky.h"
 #include "precompute/pathtrace/camera.h"
 #include "precompute/pathtrace/environment.h"
 #include "precompute/pathtrace/integrator.h"
@@ -137,7 +137,7 @@ TEST(PathTrace, FurnaceSurfaceLuminanceIsRadiosityOverPi) {
 }
 
 // ---- The open sky: a horizontal sensor gets E_dh + E_sun sin(altitude); a tilted one the
-// sky's plane illuminance (an independent quadrature in common/cie_sky.h), the sun's cosine
+// sky's plane illuminance (an independent quadrature in common/light/cie_sky.h), the sun's cosine
 // and the ground's (1 − n_z)/2 ρ_g (E_dh + E_sun,h).
 
 TEST(PathTrace, UnobstructedSkyIlluminanceForAll15Types) {

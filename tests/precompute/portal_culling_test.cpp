@@ -7,9 +7,9 @@
 #include <memory>
 #include <string>
 
-#include "common/patches.h"
-#include "common/scene.h"
-#include "common/sky_dome.h"
+#include "common/light/sky_dome.h"
+#include "common/scene/patches.h"
+#include "common/scene/scene.h"
 #include "precompute/direct_light.h"
 #include "precompute/openings.h"
 #include "precompute/ray_scene.h"

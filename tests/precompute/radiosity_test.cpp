@@ -6,10 +6,10 @@
 #include <cstdio>
 #include <random>
 
-#include "common/compare.h"
-#include "common/evaluator.h"
-#include "common/model_file.h"
-#include "common/scene.h"
+#include "common/evaluation/compare.h"
+#include "common/evaluation/evaluator.h"
+#include "common/file/model_file.h"
+#include "common/scene/scene.h"
 #include "precompute/precompute.h"
 #include "precompute/reference.h"
 

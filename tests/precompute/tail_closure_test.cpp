@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "common/compare.h"
+#include "common/evaluation/compare.h"
 #include "tests/precompute/code_scene.h"
 
 namespace ca {

@@ -10,7 +10,7 @@
 #include <functional>
 #include <vector>
 
-#include "common/types.h"
+#include "common/base/types.h"
 
 namespace ca::validation {
 

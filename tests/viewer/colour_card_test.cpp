@@ -9,9 +9,9 @@
 #include <regex>
 #include <sstream>
 
-#include "common/error.h"
-#include "common/icc.h"
-#include "common/model_file.h"
+#include "common/base/error.h"
+#include "common/colour/icc.h"
+#include "common/file/model_file.h"
 #include "tests/temp_files.h"
 #include "tests/viewer/viewer_test_support.h"
 

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "common/colour.h"
-#include "common/error.h"
+#include "common/base/error.h"
+#include "common/colour/colour.h"
 #include "tests/input_error_message.h"
 
 namespace ca {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/eval_request.h"
-#include "common/model_file.h"
+#include "common/evaluation/eval_request.h"
+#include "common/file/model_file.h"
 #include "tests/viewer/viewer_test_support.h"
 
 namespace ca {

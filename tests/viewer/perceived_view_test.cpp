@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "common/colour.h"
-#include "common/hdr_image.h"
-#include "common/scene.h"
+#include "common/colour/colour.h"
+#include "common/file/hdr_image.h"
+#include "common/scene/scene.h"
 #include "precompute/precompute.h"
 #include "tests/viewer/viewer_test_support.h"
 #include "viewer/headless.h"

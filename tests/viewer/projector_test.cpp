@@ -9,15 +9,15 @@
 #include <memory>
 #include <sstream>
 
-#include "common/colour.h"
-#include "common/error.h"
-#include "common/json_reader.h"
-#include "common/model_file.h"
+#include "common/base/error.h"
+#include "common/colour/colour.h"
+#include "common/file/json_reader.h"
+#include "common/file/model_file.h"
+#include "tests/input_error_message.h"
 #include "tests/viewer/viewer_test_support.h"
 #include "viewer/egl_context.h"
 #include "viewer/gpu_evaluator.h"
 #include "viewer/gpu_model.h"
-#include "tests/input_error_message.h"
 
 namespace ca {
 namespace {

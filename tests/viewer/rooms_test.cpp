@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "common/model_file.h"
+#include "common/file/model_file.h"
 #include "tests/viewer/viewer_test_support.h"
 
 namespace ca {

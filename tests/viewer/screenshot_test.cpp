@@ -6,8 +6,8 @@
 #include <cmath>
 #include <fstream>
 
-#include "common/error.h"
-#include "common/model_file.h"
+#include "common/base/error.h"
+#include "common/file/model_file.h"
 #include "tests/viewer/viewer_test_support.h"
 #include "viewer/gpu_model.h"
 

@@ -5,8 +5,8 @@
 #include <iostream>
 #include <memory>
 
-#include "common/model_file.h"
-#include "common/scene.h"
+#include "common/file/model_file.h"
+#include "common/scene/scene.h"
 #include "precompute/precompute.h"
 
 namespace ca::test {

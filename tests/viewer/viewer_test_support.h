@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "common/scene.h"
+#include "common/scene/scene.h"
 #include "viewer/egl_context.h"
 
 namespace ca::test {

@@ -12,7 +12,7 @@
 #include <regex>
 #include <sstream>
 
-#include "common/model_file.h"
+#include "common/file/model_file.h"
 #include "tests/viewer/viewer_test_support.h"
 #include "viewer/camera.h"
 

@@ -4,9 +4,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "common/error.h"
-#include "common/flag_values.h"
-#include "common/tool_main.h"
+#include "common/base/error.h"
+#include "common/base/flag_values.h"
+#include "common/base/tool_main.h"
 #include "viewer/colour_card.h"
 #include "viewer/gl.h"
 #include "viewer/headless.h"
