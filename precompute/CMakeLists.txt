@@ -7,6 +7,7 @@ add_library(ca_precompute STATIC
   direct_light.cpp
   openings.cpp
   portal_culling.cpp
+  half_space_clearance.cpp
   symbolic_exchange.cpp
   precompute.cpp
   distribution.cpp

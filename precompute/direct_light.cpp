@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <span>
 
 #include "common/base/error.h"
 #include "common/light/cie_sky.h"
@@ -102,11 +104,58 @@ std::uint64_t node_rays(const Receiver& r, const std::array<Vec3, 3>& corners, s
   return n;
 }
 
-// The node's cone culls it: no direction in it meets an opening.
-bool culled_node(const ReceiverCulling& cull, const std::vector<double>& half_angles,
-                 const Vec3& centre, SkyNodeId node) {
-  return cull.active() && cull.culled(centre, half_angles[node.value]);
+// What cast_node counts for a receiver with nothing in front of it: every ray in front
+// escapes through no glazing. Adds those rays to `unoccluded`.
+Counts unoccluded_counts(const Receiver& r, const std::array<Vec3, 3>& corners, std::uint64_t seed,
+                         std::uint64_t id, std::uint64_t node, std::uint64_t* unoccluded) {
+  Counts c;
+  c.rays = static_cast<int>(r.points.size()) * r.rays_per_point;
+  const std::uint64_t n = node_rays(r, corners, seed, id, node);
+  *unoccluded += n;
+  if (n > 0) c.visible.emplace_back(GlazingSymbol{}, static_cast<int>(n));
+  return c;
 }
+
+// Whether every direction of a node lies in front of the receiver's plane with a margin, so
+// that node_rays and cast_node count every sample of every leaf below it.
+bool wholly_in_front(const std::array<Vec3, 3>& corners, const Vec3& normal) {
+  for (const Vec3& c : corners)
+    if (glm::dot(c, normal) <= 1e-6) return false;
+  return true;
+}
+
+// The samples of every leaf below a node of `level`.
+std::uint64_t subtree_samples(const SkyDome& dome, int level, const Receiver& r) {
+  const std::uint64_t leaves = std::uint64_t{1} << (2 * (dome.leaf_level() - level));
+  return leaves * r.points.size() * static_cast<std::uint64_t>(r.rays_per_point);
+}
+
+// The culling tests of one dome walk: the opening cones still met at each level
+// (ReceiverCulling::culled with candidates), so that a node is tested only against the
+// openings its parent's cone meets.
+class ConeFilter {
+ public:
+  ConeFilter(const ReceiverCulling& cull, const std::vector<double>& half_angles, int levels)
+      : cull_(cull), half_angles_(half_angles), lists_(levels + 1) {
+    all_.resize(cull.cones());
+    for (std::uint32_t k = 0; k < all_.size(); ++k) all_[k] = k;
+  }
+
+  // Whether the node (centre, level) is culled given its parent's list (`level` 0: all
+  // cones); on false, its own list is kept for its children.
+  bool culled(const Vec3& centre, SkyNodeId node, int level) {
+    if (!cull_.active()) return false;
+    const std::span<const std::uint32_t> parent =
+        level == 0 ? std::span<const std::uint32_t>(all_) : lists_[level - 1];
+    return cull_.culled(centre, half_angles_[node.value], parent, &lists_[level]);
+  }
+
+ private:
+  const ReceiverCulling& cull_;
+  const std::vector<double>& half_angles_;
+  std::vector<std::uint32_t> all_;
+  std::vector<std::vector<std::uint32_t>> lists_;  // per level: the cones the node meets
+};
 
 // The visibility tree below one node. Returns whether the node is uniformly visible through
 // one glazing symbol (then the parent decides whether to stop above it) and otherwise emits
@@ -117,11 +166,10 @@ struct TreeWalk {
   const Receiver& receiver;
   std::uint64_t seed;
   std::uint64_t id;
-  const ReceiverCulling& cull;
-  const std::vector<double>& half_angles;
-  std::vector<SkyVisibility>* out;
-  std::uint64_t* rays;
-  std::uint64_t* rays_culled;
+  ConeFilter& cones;
+  // Nothing lies in front of the receiver (HalfSpaceClearance): every ray escapes unglazed.
+  bool open;
+  ReceiverDirectLight* out;
 
   enum class State { Blocked, Uniform, Mixed };
   struct Result {
@@ -136,18 +184,25 @@ struct TreeWalk {
     // behind it entirely (positive combinations of such vectors stay behind).
     if (in_front == 0 && glm::dot(node.centre, receiver.normal) <= 0) return {};
     // Blocked with no ray: the rays it would have cast all meet an opaque surface.
-    if (culled_node(cull, half_angles, node.centre, node_id)) {
-      *rays_culled += culled_rays(node_id);
+    if (cones.culled(node.centre, node_id, node.level)) {
+      out->rays_culled += node_samples(node_id);
       return {};
     }
     const bool straddles = in_front < 3;
+    // Visible with no ray: the leaves below all come out uniform and unglazed.
+    if (open && wholly_in_front(node.corners, receiver.normal)) {
+      out->rays_unoccluded += subtree_samples(dome, node.level, receiver);
+      return {State::Uniform, {}};
+    }
     if (dome.is_leaf(node_id)) {
-      const Counts c = cast_node(scene, receiver, node.corners, seed, id, node_id.value, rays);
+      const Counts c =
+          open ? open_counts(node, node_id)
+               : cast_node(scene, receiver, node.corners, seed, id, node_id.value, &out->rays);
       if (c.visible.empty()) return {};
       if (!straddles && c.visible.size() == 1 && c.visible[0].second == c.rays)
         return {State::Uniform, c.visible[0].first};
       for (const auto& [symbol, count] : c.visible)
-        out->push_back({node_id, symbol, static_cast<double>(count) / c.rays});
+        out->sky.push_back({node_id, symbol, static_cast<double>(count) / c.rays});
       return {State::Mixed, {}};
     }
     const auto children = dome.children(node_id);
@@ -163,19 +218,27 @@ struct TreeWalk {
     if (all_same_uniform) return {State::Uniform, results[0].glazing};
     for (int k = 0; k < 4; ++k)
       if (results[k].state == State::Uniform)
-        out->push_back({children[k], results[k].glazing, 1.0});
+        out->sky.push_back({children[k], results[k].glazing, 1.0});
     return {State::Mixed, {}};
   }
 
+  // What cast_node would count in a leaf of an open receiver: every ray in front escapes.
+  Counts open_counts(const SkyNode& node, SkyNodeId node_id) {
+    return unoccluded_counts(receiver, node.corners, seed, id, node_id.value,
+                             &out->rays_unoccluded);
+  }
+
   // The rays visit() would cast below a node (a culled one).
-  std::uint64_t culled_rays(SkyNodeId node_id) const {
+  std::uint64_t node_samples(SkyNodeId node_id) const {
     const SkyNode& node = dome.node(node_id);
     if (corners_in_front(node.corners, receiver.normal) == 0 &&
         glm::dot(node.centre, receiver.normal) <= 0)
       return 0;
+    if (wholly_in_front(node.corners, receiver.normal))
+      return subtree_samples(dome, node.level, receiver);
     if (dome.is_leaf(node_id)) return node_rays(receiver, node.corners, seed, id, node_id.value);
     std::uint64_t n = 0;
-    for (const SkyNodeId child : dome.children(node_id)) n += culled_rays(child);
+    for (const SkyNodeId child : dome.children(node_id)) n += node_samples(child);
     return n;
   }
 };
@@ -185,8 +248,7 @@ struct TreeWalk {
 struct GroundWalk {
   const SkyDome& dome;
   const Receiver& receiver;
-  const ReceiverCulling& cull;
-  const std::vector<double>& half_angles;
+  ConeFilter& cones;
   const std::vector<Vec3>& g1;
   std::uint64_t seed;
   std::uint64_t id;
@@ -200,7 +262,12 @@ struct GroundWalk {
     for (const Vec3& c : corners) behind = behind && glm::dot(c, receiver.normal) < -1e-9;
     if (behind) return;
     const Vec3 centre(node.centre.x, node.centre.y, -node.centre.z);
-    culled = culled || culled_node(cull, half_angles, centre, node_id);
+    culled = culled || cones.culled(centre, node_id, node.level);
+    if (culled && wholly_in_front(corners, receiver.normal)) {
+      // Every leaf below has its corners and its moment in front: all its samples count.
+      *rays_culled += subtree_samples(dome, node.level, receiver);
+      return;
+    }
     if (!dome.is_leaf(node_id)) {
       for (const SkyNodeId child : dome.children(node_id)) visit(child, culled);
       return;
@@ -289,15 +356,20 @@ DirectLight::DirectLight(const RayScene& scene, const PatchMesh& mesh, const Sky
   const CieSky uniform(5, Vec3(0, 0, 1), SkyScale::zenith_luminance(1.0));
   g1_ = sky_moments(dome, uniform).m1;
   half_angles_ = node_half_angles(dome);
-  if (settings.cull_openings) culling_ = PortalCulling(scene, mesh);
+  if (settings.cull_openings) {
+    culling_ = PortalCulling(scene, mesh);
+    clearance_ = HalfSpaceClearance(mesh);
+  }
 }
 
 ReceiverDirectLight DirectLight::compute(const Receiver& receiver, std::uint64_t id) const {
   CA_CHECK(!receiver.points.empty());
   ReceiverDirectLight out;
-  const ReceiverCulling cull = culling_.for_receiver(receiver);
-  sky_tree(receiver, id, cull, &out);
-  ground(receiver, id, cull, &out);
+  const bool open = front_is_clear(receiver);
+  // An open receiver needs no culling (and no parity rays to decide it).
+  const ReceiverCulling cull = open ? ReceiverCulling() : culling_.for_receiver(receiver);
+  sky_tree(receiver, id, cull, open, &out);
+  ground(receiver, id, cull, open, &out);
   emitters(receiver, &out);
   point_lights(receiver, &out);
   std::sort(out.sky.begin(), out.sky.end(), [](const SkyVisibility& a, const SkyVisibility& b) {
@@ -311,10 +383,18 @@ ReceiverDirectLight DirectLight::compute(const Receiver& receiver, std::uint64_t
   return out;
 }
 
+bool DirectLight::front_is_clear(const Receiver& r) const {
+  if (!settings_.cull_openings) return false;
+  double eps = std::numeric_limits<double>::infinity();
+  for (const Vec3& p : r.points) eps = std::min(eps, scene_.ray_epsilon(p));
+  // A quarter of the smallest ray offset (precompute/half_space_clearance.h says why).
+  return clearance_.clear(r.points[0], r.normal, 0.25 * eps);
+}
+
 void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
-                           ReceiverDirectLight* out) const {
-  TreeWalk walk{scene_, dome_,        r,         settings_.seed, id,
-                cull,   half_angles_, &out->sky, &out->rays,     &out->rays_culled};
+                           bool open, ReceiverDirectLight* out) const {
+  ConeFilter cones(cull, half_angles_, dome_.leaf_level());
+  TreeWalk walk{scene_, dome_, r, settings_.seed, id, cones, open, out};
   for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k) {
     const SkyNodeId root(SkyDome::first_id(0).value + k);
     const TreeWalk::Result result = walk.visit(root);
@@ -323,11 +403,12 @@ void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCu
 }
 
 void DirectLight::ground(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
-                         ReceiverDirectLight* out) const {
+                         bool open, ReceiverDirectLight* out) const {
   // The ground's nodes are numbered after the sky's so that their rays differ.
   const std::uint64_t seed = settings_.seed ^ 0x6a09e667f3bcc909ull;
   std::vector<SkyNodeId> leaves;
-  GroundWalk walk{dome_, r, cull, half_angles_, g1_, seed, id, &leaves, &out->rays_culled};
+  ConeFilter cones(cull, half_angles_, dome_.leaf_level());
+  GroundWalk walk{dome_, r, cones, g1_, seed, id, &leaves, &out->rays_culled};
   for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k)
     walk.visit(SkyNodeId(SkyDome::first_id(0).value + k), false);
   std::vector<std::pair<GlazingSymbol, double>> sums;
@@ -337,7 +418,9 @@ void DirectLight::ground(const Receiver& r, std::uint64_t id, const ReceiverCull
     const Vec3& m = g1_[leaf.value];
     const double cosine = glm::dot(r.normal, Vec3(m.x, m.y, -m.z));
     if (corners_in_front(corners, r.normal) == 0 || cosine <= 0) continue;
-    const Counts c = cast_node(scene_, r, corners, seed, id, leaf.value, &out->rays);
+    const Counts c =
+        open ? unoccluded_counts(r, corners, seed, id, leaf.value, &out->rays_unoccluded)
+             : cast_node(scene_, r, corners, seed, id, leaf.value, &out->rays);
     for (const auto& [symbol, count] : c.visible) {
       const double add = cosine * count / c.rays;
       auto it =

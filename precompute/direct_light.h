@@ -20,6 +20,7 @@
 
 #include "common/base/types.h"
 #include "common/light/sky_dome.h"
+#include "precompute/half_space_clearance.h"
 #include "precompute/portal_culling.h"
 #include "precompute/ray_scene.h"
 
@@ -60,6 +61,9 @@ struct ReceiverDirectLight {
   // Rays not cast because their dome node meets no opening (precompute/portal_culling.h):
   // exactly the rays those nodes would have cast, all of which would have been blocked.
   std::uint64_t rays_culled = 0;
+  // Rays not cast because nothing lies in front of the receiver (HalfSpaceClearance): exactly
+  // the rays that would have been cast, all of which would have escaped through no glazing.
+  std::uint64_t rays_unoccluded = 0;
 };
 
 struct PointLightSource {
@@ -68,7 +72,8 @@ struct PointLightSource {
 
 struct DirectLightSettings {
   std::uint64_t seed = 0xd1ec7;
-  // Skip the dome nodes (sky and ground) an interior receiver cannot see through any opening.
+  // Skip the dome nodes (sky and ground) an interior receiver cannot see through any opening,
+  // and take the nodes of a receiver with nothing in front of it as visible with no ray.
   bool cull_openings = true;
 };
 
@@ -90,9 +95,11 @@ class DirectLight {
   const PortalCulling& culling() const { return culling_; }
 
  private:
-  void sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
+  // Whether nothing of the scene lies in front of the receiver (then `open` below).
+  bool front_is_clear(const Receiver& r) const;
+  void sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull, bool open,
                 ReceiverDirectLight* out) const;
-  void ground(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
+  void ground(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull, bool open,
               ReceiverDirectLight* out) const;
   void emitters(const Receiver& r, ReceiverDirectLight* out) const;
   void point_lights(const Receiver& r, ReceiverDirectLight* out) const;
@@ -106,6 +113,7 @@ class DirectLight {
   std::vector<Vec3> g1_;
   std::vector<double> half_angles_;  // per node: its cone about its centre
   PortalCulling culling_;
+  HalfSpaceClearance clearance_;
 };
 
 // Point-to-triangle form factor from a point with unit normal n (Lambert): the fraction of

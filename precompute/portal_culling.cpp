@@ -78,6 +78,20 @@ bool ReceiverCulling::culled(const Vec3& axis, double half_angle) const {
   return true;
 }
 
+bool ReceiverCulling::culled(const Vec3& axis, double half_angle,
+                             std::span<const std::uint32_t> candidates,
+                             std::vector<std::uint32_t>* overlapping) const {
+  overlapping->clear();
+  if (!active_ || half_angle > kPi / 2) {
+    overlapping->assign(candidates.begin(), candidates.end());
+    return false;
+  }
+  const double ca = std::cos(half_angle), sa = std::sin(half_angle);
+  for (const std::uint32_t k : candidates)
+    if (glm::dot(axis, axes_[k]) >= ca * cos_[k] - sa * sin_[k]) overlapping->push_back(k);
+  return overlapping->empty();
+}
+
 PortalCulling::PortalCulling(const RayScene& scene, const PatchMesh& mesh)
     : scene_(&scene), envelope_(mesh.size()), enabled_(true) {
   for (std::uint32_t i = 0; i < mesh.size(); ++i)

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "common/base/types.h"
@@ -36,8 +37,17 @@ class ReceiverCulling {
   ReceiverCulling(std::vector<Vec3> axes, const std::vector<double>& half_angles);
 
   bool active() const { return active_; }
+  // How many opening cones there are; they are numbered 0..cones() − 1.
+  std::uint32_t cones() const { return static_cast<std::uint32_t>(axes_.size()); }
   // Whether no direction within `half_angle` of unit `axis` meets an opening.
   bool culled(const Vec3& axis, double half_angle) const;
+  // The same among the opening cones `candidates` only; `overlapping` receives those that
+  // meet the node's cone. Every direction of a node lies in its parent's spherical triangle,
+  // so within its parent's cone: an opening cone that misses the parent's cone misses all of
+  // the children's directions. The dome walks therefore pass each node's list down to its
+  // children, and a node is tested against the openings near its parent, not all of them.
+  bool culled(const Vec3& axis, double half_angle, std::span<const std::uint32_t> candidates,
+              std::vector<std::uint32_t>* overlapping) const;
 
  private:
   bool active_ = false;

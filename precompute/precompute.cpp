@@ -852,9 +852,13 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   std::uint64_t culled_rays = 0;
   for (const auto& d : patch_direct) culled_rays += d.rays_culled;
   for (const auto& d : sensor_direct) culled_rays += d.rays_culled;
+  std::uint64_t unoccluded_rays = 0;
+  for (const auto& d : patch_direct) unoccluded_rays += d.rays_unoccluded;
+  for (const auto& d : sensor_direct) unoccluded_rays += d.rays_unoccluded;
   const std::uint64_t local_rays = direct_rays + ff.rays;
   direct_rays = share.sum(direct_rays);
   culled_rays = share.sum(culled_rays);
+  unoccluded_rays = share.sum(unoccluded_rays);
   unrepresentable = share.sum(unrepresentable);
   std::uint32_t sky_lights = 0;
   for (const LightVariable& l : eq.lights) sky_lights += l.kind == LightKind::SkyNode ? 1 : 0;
@@ -889,6 +893,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
                         {"boundary_edges", openings.boundary_edges}};
   report["rays"] = {{"direct", direct_rays},
                     {"direct_culled", culled_rays},
+                    {"direct_unoccluded", unoccluded_rays},
                     {"form_factor", share.sum(ff.rays)},
                     {"back_hits", share.sum(ff.back_hits)},
                     {"patches_with_back_hits", share.sum(ff.patches_with_back_hits)}};

@@ -38,6 +38,7 @@ add_executable(precompute_tests
   precompute/tail_closure_test.cpp
   precompute/pathtrace_test.cpp
   precompute/portal_culling_test.cpp
+  precompute/half_space_clearance_test.cpp
 )
 target_link_libraries(precompute_tests PRIVATE ca_precompute ca_pathtrace ca_warnings GTest::gtest_main)
 target_compile_definitions(precompute_tests PRIVATE

@@ -201,7 +201,9 @@ TEST(PortalCulling, CulledNodesAreBlockedInTheWindowRoomExample) {
 
 // With and without culling: the same entries and terms to the bit, and the rays not cast are
 // exactly those counted as culled.
-void expect_same_direct_light(const Scene& scene, int sky_level, int points, int stride) {
+// `unoccluded` receives the rays saved on receivers with nothing in front of them.
+void expect_same_direct_light(const Scene& scene, int sky_level, int points, int stride,
+                              std::uint64_t* unoccluded) {
   const auto b = build(scene);
   const SkyDome dome(sky_level);
   auto no_emitter = [](PatchId) { return MaterialId::invalid(); };
@@ -223,22 +225,47 @@ void expect_same_direct_light(const Scene& scene, int sky_level, int points, int
     for (std::size_t k = 0; k < a.terms.size(); ++k)
       EXPECT_EQ(a.terms[k].coefficient, t.terms[k].coefficient);
     EXPECT_EQ(t.rays_culled, 0u);
-    EXPECT_EQ(a.rays + a.rays_culled, t.rays) << i;
+    EXPECT_EQ(t.rays_unoccluded, 0u);
+    EXPECT_EQ(a.rays + a.rays_culled + a.rays_unoccluded, t.rays) << i;
     saved += a.rays_culled;
+    *unoccluded += a.rays_unoccluded;
   }
   // A sensor in the middle of the room, several rays per leaf.
   Receiver sensor{{Vec3(1.5, 1.5, 0.8)}, glm::normalize(Vec3(0.1, -0.3, 1)), 3};
   const ReceiverDirectLight a = culled.compute(sensor, 1ull << 40),
                             t = traced.compute(sensor, 1ull << 40);
   EXPECT_EQ(a.sky.size(), t.sky.size());
-  EXPECT_EQ(a.rays + a.rays_culled, t.rays);
-  EXPECT_GT(saved, 0u);
+  EXPECT_EQ(a.rays + a.rays_culled + a.rays_unoccluded, t.rays);
+  EXPECT_GT(saved + *unoccluded, 0u);
 }
 
 TEST(PortalCulling, SameDirectLightWithAndWithoutCulling) {
-  expect_same_direct_light(test::window_room(Window::Open), 5, 4, 3);
-  expect_same_direct_light(test::window_room(Window::Glazed, 0.7), 4, 16, 5);
-  expect_same_direct_light(box_without_face(2, 0.45), 4, 1, 2);
+  std::uint64_t unoccluded = 0;
+  expect_same_direct_light(test::window_room(Window::Open), 5, 4, 3, &unoccluded);
+  expect_same_direct_light(test::window_room(Window::Glazed, 0.7), 4, 16, 5, &unoccluded);
+  expect_same_direct_light(box_without_face(2, 0.45), 4, 1, 2, &unoccluded);
+}
+
+// A building seen from outside with a canopy over one facade and a chimney on the roof: most
+// of its outside has nothing in front of it (visible with no ray), the walls under the canopy
+// and the roof around the chimney do, and both kinds come out as when every ray is traced.
+Scene building_with_canopy_and_chimney() {
+  SceneBuilder b(0.5);
+  const MaterialId wall = b.diffuse("wall", 0.5);
+  auto all = [&](const Vec3&, const Vec3&) { return wall; };
+  b.box({0, 2, 4}, {0, 1.5, 3}, {0, 1.5, 3}, false, all);
+  b.box({1, 3}, {-1.2, 0}, {2.0, 2.1}, false, all);   // canopy over the y = 0 facade
+  b.box({2.8, 3.4}, {2, 2.6}, {3, 4.2}, false, all);  // chimney on the roof
+  return b.scene();
+}
+
+TEST(PortalCulling, ReceiversWithNothingInFrontNeedNoRayAndGiveTheSameLight) {
+  std::uint64_t unoccluded = 0;
+  expect_same_direct_light(building_from_outside(), 4, 4, 1, &unoccluded);
+  EXPECT_GT(unoccluded, 0u);
+  unoccluded = 0;
+  expect_same_direct_light(building_with_canopy_and_chimney(), 4, 4, 1, &unoccluded);
+  EXPECT_GT(unoccluded, 0u);
 }
 
 TEST(PortalCulling, SameFileWithAndWithoutCullingAndTheReportCountsSavedRays) {
@@ -253,8 +280,10 @@ TEST(PortalCulling, SameFileWithAndWithoutCullingAndTheReportCountsSavedRays) {
   const auto& roff = off.report["rays"];
   EXPECT_GT(ron["direct_culled"].get<std::uint64_t>(), 0u);
   EXPECT_EQ(roff["direct_culled"].get<std::uint64_t>(), 0u);
-  EXPECT_EQ(ron["direct"].get<std::uint64_t>() + ron["direct_culled"].get<std::uint64_t>(),
+  EXPECT_EQ(ron["direct"].get<std::uint64_t>() + ron["direct_culled"].get<std::uint64_t>() +
+                ron["direct_unoccluded"].get<std::uint64_t>(),
             roff["direct"].get<std::uint64_t>());
+  EXPECT_EQ(roff["direct_unoccluded"].get<std::uint64_t>(), 0u);
   EXPECT_TRUE(on.report["openings"]["culling"].get<bool>());
   const MaterialState m = test::with_reflectance(on.model, 0.55);
   for (const int sky : {1, 12}) {
