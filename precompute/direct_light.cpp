@@ -368,6 +368,9 @@ ReceiverDirectLight DirectLight::compute(const Receiver& receiver, std::uint64_t
   const bool open = front_is_clear(receiver);
   // An open receiver needs no culling (and no parity rays to decide it).
   const ReceiverCulling cull = open ? ReceiverCulling() : culling_.for_receiver(receiver);
+  out.path = open            ? ReceiverDirectLight::Path::Open
+             : cull.active() ? ReceiverDirectLight::Path::Culled
+                             : ReceiverDirectLight::Path::Traced;
   sky_tree(receiver, id, cull, open, &out);
   ground(receiver, id, cull, open, &out);
   emitters(receiver, &out);

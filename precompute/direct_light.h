@@ -64,6 +64,11 @@ struct ReceiverDirectLight {
   // Rays not cast because nothing lies in front of the receiver (HalfSpaceClearance): exactly
   // the rays that would have been cast, all of which would have escaped through no glazing.
   std::uint64_t rays_unoccluded = 0;
+  // How its sky and ground were found: every node traced, culled through the openings, or
+  // with nothing in front of it (the report's `direct_receivers`); None for a receiver never
+  // computed (a pane: rays pass through it).
+  enum class Path : std::uint8_t { None, Traced, Culled, Open };
+  Path path = Path::None;
 };
 
 struct PointLightSource {

@@ -3,6 +3,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -855,6 +856,13 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   std::uint64_t unoccluded_rays = 0;
   for (const auto& d : patch_direct) unoccluded_rays += d.rays_unoccluded;
   for (const auto& d : sensor_direct) unoccluded_rays += d.rays_unoccluded;
+  // Receivers and the rays they cast by how their sky was found (where the time goes).
+  std::array<std::uint64_t, 4> path_receivers{}, path_rays{};
+  for (const auto* list : {&patch_direct, &sensor_direct})
+    for (const auto& d : *list) {
+      ++path_receivers[static_cast<int>(d.path)];
+      path_rays[static_cast<int>(d.path)] += d.rays;
+    }
   const std::uint64_t local_rays = direct_rays + ff.rays;
   direct_rays = share.sum(direct_rays);
   culled_rays = share.sum(culled_rays);
@@ -891,6 +899,12 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
                         {"spheres", openings.openings.size()},
                         {"holes", openings.holes},
                         {"boundary_edges", openings.boundary_edges}};
+  nlohmann::json paths;
+  const char* path_names[4] = {nullptr, "traced", "culled", "open"};
+  for (int k = 1; k < 4; ++k)
+    paths[path_names[k]] = {{"receivers", share.sum(path_receivers[k])},
+                            {"rays", share.sum(path_rays[k])}};
+  report["direct_receivers"] = paths;
   report["rays"] = {{"direct", direct_rays},
                     {"direct_culled", culled_rays},
                     {"direct_unoccluded", unoccluded_rays},

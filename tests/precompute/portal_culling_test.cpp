@@ -284,6 +284,16 @@ TEST(PortalCulling, SameFileWithAndWithoutCullingAndTheReportCountsSavedRays) {
                 ron["direct_unoccluded"].get<std::uint64_t>(),
             roff["direct"].get<std::uint64_t>());
   EXPECT_EQ(roff["direct_unoccluded"].get<std::uint64_t>(), 0u);
+  // Every receiver (patches but panes, and sensors) is counted on one path, with its rays.
+  std::uint64_t receivers = 0, rays = 0;
+  for (const char* path : {"traced", "culled", "open"}) {
+    receivers += on.report["direct_receivers"][path]["receivers"].get<std::uint64_t>();
+    rays += on.report["direct_receivers"][path]["rays"].get<std::uint64_t>();
+  }
+  EXPECT_EQ(rays, ron["direct"].get<std::uint64_t>());
+  EXPECT_GT(on.report["direct_receivers"]["culled"]["receivers"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(off.report["direct_receivers"]["culled"]["receivers"].get<std::uint64_t>(), 0u);
+  EXPECT_EQ(off.report["direct_receivers"]["traced"]["receivers"].get<std::uint64_t>(), receivers);
   EXPECT_TRUE(on.report["openings"]["culling"].get<bool>());
   const MaterialState m = test::with_reflectance(on.model, 0.55);
   for (const int sky : {1, 12}) {
