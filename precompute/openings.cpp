@@ -12,8 +12,10 @@ namespace ca {
 
 namespace {
 
-// The size of an opening's bounding spheres (m): a window is some tens of them.
-constexpr double kSphereCell = 0.25;
+// The size of an opening's bounding spheres (m): a window is some hundreds of them. Smaller
+// spheres hug the opening closer (fewer traced nodes around it) and cost more cone tests;
+// 0.1 m was the fastest of 0.05, 0.1 and 0.25 m on the window room (docs/method.md).
+constexpr double kSphereCell = 0.1;
 
 using Edge = std::pair<std::uint32_t, std::uint32_t>;  // vertex ids, smaller first
 

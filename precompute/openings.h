@@ -21,7 +21,7 @@
 
 namespace ca {
 
-// A bounding sphere of a part (about 0.25 m) of one opening: a connected group of glazing
+// A bounding sphere of a part (about 0.1 m) of one opening: a connected group of glazing
 // patches, or one hole's cap.
 struct Opening {
   Vec3 centre;
