@@ -18,6 +18,7 @@ add_library(ca_common STATIC
   scene/triangulate.cpp
   # light/: sky, sky dome and sun
   light/cie_sky.cpp
+  light/photometry.cpp
   light/sky_dome.cpp
   light/sun.cpp
   # colour/: colour maths and ICC

@@ -398,7 +398,9 @@ void DirectLight::point_lights(const Receiver& r, ReceiverDirectLight* out) cons
       const TracedRay t =
           scene_.trace_through_glazing(scene_.shadow_ray(p, r.normal, lights_[l].position));
       if (!t.hit.escaped()) continue;
-      const double add = cosine / (distance * distance) * per_point;
+      const PointLightSource& light = lights_[l];
+      const double shape = light.distribution ? light.distribution->relative(-to / distance) : 1.0;
+      const double add = shape * cosine / (distance * distance) * per_point;
       auto it = std::find_if(sums.begin(), sums.end(),
                              [&](const auto& s) { return s.first == t.glazing; });
       if (it == sums.end())

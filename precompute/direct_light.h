@@ -6,7 +6,8 @@
 //   hemisphere (one light variable, uniform radiance);
 // - emitters: the point-to-polygon form factor (Lambert's contour integral) of every emitter
 //   patch, clipped to the receiver's horizon, times its visibility;
-// - point lights: cos θ / r² times visibility, averaged over the receiver's points.
+// - point lights: cos θ / r² times visibility times the luminaire's relative intensity
+//   towards the point (1 for an isotropic light), averaged over the receiver's points.
 //
 // Rays leave several stratified points of a patch (one point for a sensor, then several
 // jittered rays per leaf instead): visibility fractions average over them. Every random
@@ -16,9 +17,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "common/base/types.h"
+#include "common/light/photometry.h"
 #include "common/light/sky_dome.h"
 #include "precompute/portal_culling.h"
 #include "precompute/ray_scene.h"
@@ -64,6 +67,8 @@ struct ReceiverDirectLight {
 
 struct PointLightSource {
   Vec3 position;
+  // 4π I(d) / Φ towards unit direction d (common/light/photometry.h); null: isotropic.
+  std::shared_ptr<const LuminaireDistribution> distribution;
 };
 
 struct DirectLightSettings {

@@ -304,7 +304,9 @@ std::vector<double> light_scales(const LightLayout& layout, const SkyDome& dome,
     bound[layout.ground + 1 + e] = scene.materials[layout.emitter_materials[e].value].exitance.max_component();
   for (std::size_t l = 0; l < scene.lights.size(); ++l)
     bound[layout.first_point + l] =
-        scene.lights[l].flux_lm / (4 * kPi) * std::max(1.0, scene.lights[l].colour.max_component());
+        scene.lights[l].flux_lm / (4 * kPi) *
+        std::max(1.0, scene.lights[l].colour.max_component()) *
+        (scene.lights[l].distribution ? scene.lights[l].distribution->max_relative() : 1.0);
   return bound;
 }
 
@@ -576,7 +578,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     return scene.materials[m.value].kind == MaterialKind::Glazing;
   });
   std::vector<PointLightSource> point_sources;
-  for (const PointLight& l : scene.lights) point_sources.push_back({l.position});
+  for (const PointLight& l : scene.lights) point_sources.push_back({l.position, l.distribution});
   DirectLightSettings direct_settings;
   direct_settings.seed = settings.seed;
   direct_settings.cull_openings = settings.cull_openings;

@@ -287,21 +287,73 @@ std::string read_item_name(const JsonNode& item, const std::string& kind,
   return name;
 }
 
-void read_lights(const JsonNode& root, const ModelFrame& frame, Scene* scene) {
+// A light's photometry: its file (relative to scene.json), its nadir and C0 directions.
+std::shared_ptr<const LuminaireDistribution> read_luminaire(
+    const JsonNode& node, const ModelFrame& frame, const std::filesystem::path& scene_file) {
+  const JsonNode file_node = node.required("photometry");
+  const std::filesystem::path given(file_node.string());
+  if (given.empty()) file_node.fail(file_node.label() + " must name an .ies or .ldt file");
+  const std::filesystem::path file = given.is_absolute() ? given : scene_file.parent_path() / given;
+  Photometry table = [&] {
+    try {
+      return Photometry::read(file);
+    } catch (const InputError& e) {
+      // The photometry file's own place and message, and where scene.json names it.
+      std::string message = e.what();
+      const std::string prefix = e.loc().str() + ": ";
+      if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
+      throw InputError(e.loc(),
+                       message + " (" + file_node.label() + ", " + file_node.loc().str() + ")");
+    }
+  }();
+  if (!(table.luminaire_flux_lm() > 0))
+    file_node.fail(file_node.label() + ": " + quote(file.string()) + " emits no light");
+  auto direction = [&](std::string_view key, const Vec3& fallback) {
+    const std::optional<JsonNode> n = node.find(key);
+    if (!n) return fallback;
+    const Vec3 d = to_vec3(n->triple());
+    if (!(glm::length(d) > 0)) n->fail(n->label() + " must not be zero");
+    return frame.direction(d);
+  };
+  const Vec3 nadir = direction("aim", Vec3(0, 0, -1));
+  // C0 east unless the luminaire points east or west.
+  const Vec3 east_or_north = std::abs(nadir.x) > 0.999 ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+  const Vec3 c0 = direction("c0", east_or_north);
+  if (glm::length(glm::cross(c0, nadir)) < 1e-6) {
+    const JsonNode n = node.required("c0");
+    n.fail(n.label() + " must not be parallel to \"aim\"");
+  }
+  return std::make_shared<const LuminaireDistribution>(std::move(table), nadir, c0);
+}
+
+void read_lights(const JsonNode& root, const ModelFrame& frame,
+                 const std::filesystem::path& scene_file, Scene* scene) {
   const std::optional<JsonNode> lights = root.find("lights");
   if (!lights) return;
   std::map<std::string, int> seen;
   for (const JsonNode& raw : lights->elements()) {
-    raw.expect_fields({"name", "kind", "position", "flux_lm", "rgb"}, item_label(raw, "light"));
+    raw.expect_fields({"name", "kind", "position", "flux_lm", "rgb", "photometry", "aim", "c0"},
+                      item_label(raw, "light"));
     PointLight light;
     light.name = read_item_name(raw, "light", &seen);
     const JsonNode node = raw.owned_by("light " + quote(light.name));
     if (auto n = node.find("kind")) n->one_of({"point"});
     light.position = frame.point(to_vec3(node.required("position").triple()));
-    const JsonNode flux = node.required("flux_lm");
-    light.flux_lm = flux.number();
-    if (light.flux_lm < 0)
-      flux.fail(flux.label() + " must be 0 or more, got " + format_number(light.flux_lm));
+    if (node.find("photometry")) {
+      light.distribution = read_luminaire(node, frame, scene_file);
+      light.flux_lm = light.distribution->table().luminaire_flux_lm();
+    } else {
+      for (const char* key : {"aim", "c0"})
+        if (auto n = node.find(key)) n->fail(n->label() + " needs \"photometry\"");
+    }
+    const std::optional<JsonNode> flux = light.distribution
+                                             ? node.find("flux_lm")
+                                             : std::optional<JsonNode>(node.required("flux_lm"));
+    if (flux) {
+      light.flux_lm = flux->number();
+      if (light.flux_lm < 0)
+        flux->fail(flux->label() + " must be 0 or more, got " + format_number(light.flux_lm));
+    }
     if (auto n = node.find("rgb")) {
       light.colour = to_rgb(n->triple());
       if (std::min({light.colour.r, light.colour.g, light.colour.b}) < 0 ||
@@ -676,7 +728,7 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
   read_ground(root, &scene);
   const std::map<std::string, PatchSizeSpec> sizes = read_patches(root, &scene);
   const std::map<std::string, MaterialSpec> specs = read_material_specs(root);
-  read_lights(root, frame, &scene);
+  read_lights(root, frame, scene_file, &scene);
   read_sensors(root, frame, &scene);
 
   const ObjModel model = read_model(root, scene.geometry_file);

@@ -8,12 +8,14 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/base/error.h"
 #include "common/base/types.h"
+#include "common/light/photometry.h"
 
 namespace ca {
 
@@ -41,8 +43,14 @@ struct Site {
 struct PointLight {
   std::string name;
   Vec3 position;        // world frame
-  double flux_lm = 0;   // luminous flux, isotropic
+  double flux_lm = 0;   // luminous flux (with photometry: of the luminaire, defaults to its file's)
   Rgb colour{1, 1, 1};  // relative spectral tint; luminance-normalised on use
+  // Its intensity distribution from an IES or EULUMDAT file; null: isotropic.
+  std::shared_ptr<const LuminaireDistribution> distribution;
+  // 4π I(d) / Φ towards unit world direction d: 1 for an isotropic light.
+  double relative_intensity(const Vec3& d) const {
+    return distribution ? distribution->relative(d) : 1.0;
+  }
 };
 
 struct Sensor {

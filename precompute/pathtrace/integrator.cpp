@@ -36,7 +36,7 @@ std::vector<PointSource> point_sources(const Scene& scene) {
   for (const PointLight& l : scene.lights) {
     const double lum = l.colour.luminance();
     const Rgb tint = lum > 0 ? l.colour / lum : Rgb(1, 1, 1);
-    out.push_back({l.position, tint * (l.flux_lm / (4 * kPi))});
+    out.push_back({l.position, tint * (l.flux_lm / (4 * kPi)), l.distribution});
   }
   return out;
 }
@@ -163,7 +163,8 @@ Rgb Integrator::point_lights(const Vec3& point, const Vec3& normal) const {
     const double c = glm::dot(normal, d);
     if (c <= 0) continue;
     const double tau = transmission(from, d, distance);
-    if (tau > 0) sum += l.intensity * (c * tau / d2);
+    const double shape = l.distribution ? l.distribution->relative(-d) : 1.0;
+    if (tau > 0) sum += l.intensity * (shape * c * tau / d2);
   }
   return sum;
 }

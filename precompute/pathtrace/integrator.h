@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "common/evaluation/evaluator.h"
@@ -37,6 +38,8 @@ struct SurfaceMaterials {
 struct PointSource {
   Vec3 position;
   Rgb intensity;  // cd per channel: flux / 4π times the luminance-1 tint
+  // Times this towards unit direction d (4π I(d) / Φ); null: isotropic.
+  std::shared_ptr<const LuminaireDistribution> distribution;
 };
 std::vector<PointSource> point_sources(const Scene& scene);
 

@@ -9,6 +9,8 @@
 #include <initializer_list>
 #include <string>
 
+#include "tests/common/photometry_files.h"
+
 namespace ca {
 namespace {
 
@@ -542,6 +544,53 @@ TEST_F(SceneTest, TimezoneOutOfRangeIsAnError) {
 TEST_F(SceneTest, GroundReflectanceOutOfRangeIsAnError) {
   write_scene("\"ground\": {\"reflectance\": 1.5}");
   expect_error({"scene.json:3: \"ground.reflectance\" must be in 0..1, got 1.5"});
+}
+
+TEST_F(SceneTest, PhotometricLightReadsItsFileAndOrientation) {
+  write("lamp.ies",
+        test::ies_text({0}, test::steps(0, 90, 10), test::cosine_downlight(500, 0), 2000));
+  // Model y up, north −z: model (1, 0, 0) is world east, model (0, −1, 0) is down.
+  write_scene(
+      "\"lights\": [{\"name\": \"down\", \"position\": [1, 3, 1], \"photometry\": \"lamp.ies\"},\n"
+      "  {\"name\": \"wallwash\", \"position\": [1, 3, 1], \"photometry\": \"lamp.ies\",\n"
+      "   \"aim\": [1, 0, 0], \"c0\": [0, 1, 0], \"flux_lm\": 400},\n"
+      "  {\"name\": \"bulb\", \"position\": [1, 3, 1], \"flux_lm\": 100}]");
+  const Scene s = load();
+  ASSERT_EQ(s.lights.size(), 3u);
+  ASSERT_TRUE(s.lights[0].distribution);
+  // The file's luminaire flux: π I0, less 0.25 % as the 10° table's chords lie under cos γ.
+  EXPECT_NEAR(s.lights[0].flux_lm, kPi * 500, 5e-3 * kPi * 500);
+  EXPECT_NEAR(glm::length(s.lights[0].distribution->nadir() - Vec3(0, 0, -1)), 0, 1e-12);
+  EXPECT_EQ(s.lights[1].flux_lm, 400);
+  EXPECT_NEAR(glm::length(s.lights[1].distribution->nadir() - Vec3(1, 0, 0)), 0, 1e-12);
+  EXPECT_NEAR(glm::length(s.lights[1].distribution->c0() - Vec3(0, 0, 1)), 0, 1e-12);
+  // 4π I / Φ: 4 cos γ (to the same 0.25 %) below the nadir, 0 behind; isotropic 1.
+  EXPECT_NEAR(s.lights[0].relative_intensity(Vec3(0, 0, -1)), 4, 0.02);
+  EXPECT_NEAR(s.lights[1].relative_intensity(Vec3(1, 0, 0)), 4, 0.02);
+  EXPECT_EQ(s.lights[1].relative_intensity(Vec3(-1, 0, 0)), 0);
+  EXPECT_FALSE(s.lights[2].distribution);
+  EXPECT_EQ(s.lights[2].relative_intensity(Vec3(0, 0, 1)), 1);
+}
+
+TEST_F(SceneTest, PhotometryErrorsNameTheFileAndTheLight) {
+  write_scene(
+      "\"lights\": [{\"name\": \"a\", \"position\": [0, 0, 0],\n\"photometry\": \"none.ies\"}]");
+  expect_error(
+      {"none.ies: cannot read the photometry file", "light \"a\": \"photometry\"", "scene.json:4"});
+  write("bad.ies", "IESNA:LM-63-2002\nTILT=NONE\n1 1000 1 2 1 1 2 0 0 0\n1 1 0\n0 x\n0\n1 1\n");
+  write_scene(
+      "\"lights\": [{\"name\": \"a\", \"position\": [0, 0, 0],\n\"photometry\": \"bad.ies\"}]");
+  expect_error({"bad.ies:5: vertical angle 2 must be a number, got \"x\"", "scene.json:4"});
+  write_scene(
+      "\"lights\": [{\"name\": \"a\", \"position\": [0, 0, 0], \"flux_lm\": 1,\n\"aim\": [0, 0, "
+      "1]}]");
+  expect_error({"scene.json:4: light \"a\": \"aim\" needs \"photometry\""});
+  write("lamp.ies",
+        test::ies_text({0}, test::steps(0, 90, 10), test::cosine_downlight(500, 0), -1));
+  write_scene(
+      "\"lights\": [{\"name\": \"a\", \"position\": [0, 0, 0], \"photometry\": \"lamp.ies\",\n"
+      "\"aim\": [0, 1, 0], \"c0\": [0, 3, 0]}]");
+  expect_error({"scene.json:4: light \"a\": \"c0\" must not be parallel to \"aim\""});
 }
 
 TEST_F(SceneTest, PatchSizeMustBePositive) {

@@ -5,8 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 
+#include "common/light/photometry.h"
+#include "tests/common/photometry_files.h"
 #include "tests/precompute/code_scene.h"
 
 namespace ca {
@@ -107,7 +110,7 @@ TEST(PointLightInHall, InverseSquareCosineLawHoldsOutToGrazingAngles) {
     b.set_patch_size(black, 10);
     b.box({-50, 50}, {-50, 50}, {0, kCeiling}, true,
           [&](const Vec3&, const Vec3&) { return black; });
-    b.scene().lights.push_back({"lamp", {0, 0, light_z}, kFlux, Rgb(1, 1, 1)});
+    b.scene().lights.push_back({"lamp", {0, 0, light_z}, kFlux, Rgb(1, 1, 1), nullptr});
     const std::vector<double> offsets{0, 3, 10, 30};
     for (const double x : offsets) b.scene().sensors.push_back({"s", {x, 0.0, 0.0}, {0, 0, 1}});
     // One on a wall, facing into the hall.
@@ -129,6 +132,44 @@ TEST(PointLightInHall, InverseSquareCosineLawHoldsOutToGrazingAngles) {
     EXPECT_NEAR(e.sensor_irradiance.back().luminance(), wall, 0.01 * wall)
         << "light at z " << light_z;
   }
+}
+
+// A photometric downlight (IES, I0 cos γ (1 + 0.4 cos C), C0 turned 30° from east) in the
+// black hall: E = I(C, γ) cos θ / r² at 20 floor points out to 63° and on a wall, from the
+// analytic distribution, within 0.5 %; its flux is the file's (π I0).
+TEST(PhotometricLightInHall, IlluminanceFollowsTheFilesDistribution) {
+  constexpr double kI0 = 900, kHeight = 3;
+  const auto f = test::cosine_downlight(kI0, 0.4);
+  const Vec3 c0(std::cos(30 * kDegree), std::sin(30 * kDegree), 0);
+  auto luminaire = std::make_shared<const LuminaireDistribution>(
+      Photometry::parse_ies(test::ies_text(test::steps(0, 180, 5), test::steps(0, 180, 1), f, -1),
+                            "downlight.ies"),
+      Vec3(0, 0, -1), c0);
+  SceneBuilder b(0.5);
+  const MaterialId black = b.diffuse("hall", 0.0, false);
+  b.set_patch_size(black, 10);
+  b.box({-50, 50}, {-50, 50}, {0, 10}, true, [&](const Vec3&, const Vec3&) { return black; });
+  const Vec3 lamp(1, 2, kHeight);
+  b.scene().lights.push_back(
+      {"downlight", lamp, luminaire->table().luminaire_flux_lm(), Rgb(1, 1, 1), luminaire});
+  std::vector<Vec3> points;
+  for (int k = 0; k < 20; ++k) {
+    const double radius = 6.0 * k / 19, angle = 137.5 * kDegree * k;
+    points.push_back(lamp + Vec3(radius * std::cos(angle), radius * std::sin(angle), -kHeight));
+    b.scene().sensors.push_back({"floor", points.back(), {0, 0, 1}});
+  }
+  const Model model = run_precompute(b.scene(), test::quick_settings(), nullptr).model;
+  const Evaluation e = evaluate_without_daylight(model);
+  const Vec3 c90 = glm::cross(Vec3(0, 0, 1), c0);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const Vec3 d = points[k] - lamp;
+    const double r = glm::length(d);
+    const double gamma = std::acos(-d.z / r) / kDegree;
+    const double c = std::atan2(glm::dot(d, c90), glm::dot(d, c0)) / kDegree;
+    const double want = f(c, gamma) * (kHeight / r) / (r * r);
+    EXPECT_NEAR(e.sensor_irradiance[k].luminance(), want, 0.005 * want) << "point " << k;
+  }
+  EXPECT_NEAR(luminaire->table().luminaire_flux_lm(), kPi * kI0, 1e-3 * kPi * kI0);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "precompute/pathtrace/request.h"
 #include "precompute/pathtrace/tables.h"
 #include "precompute/pathtrace/tracer_scene.h"
+#include "tests/common/photometry_files.h"
 #include "tests/input_error_message.h"
 #include "tests/precompute/code_scene.h"
 #include "tests/validation/cie171_references.h"
@@ -199,7 +200,7 @@ TEST(PathTrace, Cie171Case5_8AreaMeanOfIndirectLightMatchesIntegratingSphere) {
     b.box({0, 4}, {0, 4}, {0, 4}, true, all(wall));
     Scene s = b.scene();
     const double flux = 10000;
-    s.lights.push_back({"source", {2, 2, 2}, flux, {1, 1, 1}});
+    s.lights.push_back({"source", {2, 2, 2}, flux, {1, 1, 1}, nullptr});
     const Tracer t(s, dark(), 0);
     // One sample: a uniform point on the six faces, its irradiance minus the source's direct
     // light there (I cos / r², nothing in the way).
@@ -274,7 +275,7 @@ TEST(PathTrace, PointLightFollowsInverseSquareCosineLaw) {
   b.quad({-50, -50, 0}, {50, -50, 0}, {50, 50, 0}, {-50, 50, 0}, black);
   Scene s = b.scene();
   const double flux = 1200, height = 2.5;
-  s.lights.push_back({"bulb", {0.3, -0.2, height}, flux, {1, 1, 1}});
+  s.lights.push_back({"bulb", {0.3, -0.2, height}, flux, {1, 1, 1}, nullptr});
   for (const double x : {0.0, 0.7, 2.0, 6.0})
     s.sensors.push_back({"x", {0.3 + x, -0.2 + 0.5 * x, 0}, {0, 0, 1}});
   const Tracer t(s, dark(), 0);
@@ -286,6 +287,35 @@ TEST(PathTrace, PointLightFollowsInverseSquareCosineLaw) {
     // Exact but for the rays' start off the floor (1e-4 m here, 70 m from the centre).
     EXPECT_NEAR(e[i].mean.luminance(), reference, 2e-4 * reference) << "sensor " << i;
     EXPECT_LT(e[i].stderr_luminance, 1e-6 * reference) << "sensor " << i;  // rounding only
+  }
+}
+
+// The same law for a photometric downlight aimed at a wall: I(C, γ) from the analytic
+// distribution its IES table samples, within 0.5 %.
+TEST(PathTrace, PhotometricLightFollowsItsDistribution) {
+  SceneBuilder b(1.0);
+  const MaterialId black = b.diffuse("wall", 0);
+  b.quad({0, -50, -50}, {0, 50, -50}, {0, 50, 50}, {0, -50, 50}, black);  // x = 0, facing +x
+  Scene s = b.scene();
+  const auto f = test::cosine_downlight(700, 0.5);
+  auto luminaire = std::make_shared<const LuminaireDistribution>(
+      Photometry::parse_ies(test::ies_text(test::steps(0, 180, 5), test::steps(0, 180, 1), f, -1),
+                            "spot.ies"),
+      Vec3(-1, 0, 0), Vec3(0, 0, 1));
+  const Vec3 lamp(2, 0.5, 1.5);
+  s.lights.push_back({"spot", lamp, luminaire->table().luminaire_flux_lm(), {1, 1, 1}, luminaire});
+  for (const Vec3 at : {Vec3(0, 0.5, 1.5), Vec3(0, 1.5, 2.5), Vec3(0, -1, 0.5), Vec3(0, 3, 1.5)})
+    s.sensors.push_back({"wall", at, {1, 0, 0}});
+  const Tracer t(s, dark(), 0);
+  const auto e = estimate_sensors(t.integrator, t.scene.sensors, fixed(16), nullptr);
+  const Vec3 c0(0, 0, 1), c90 = glm::cross(Vec3(1, 0, 0), c0);  // up × C0, up = −nadir
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const Vec3 d = t.scene.sensors[i].position - lamp;
+    const double r = glm::length(d);
+    const double gamma = std::acos(-d.x / r) / kDegree;
+    const double c = std::atan2(glm::dot(d, c90), glm::dot(d, c0)) / kDegree;
+    const double reference = f(c, gamma) * (-d.x / r) / (r * r);
+    EXPECT_NEAR(e[i].mean.luminance(), reference, 0.005 * reference) << "sensor " << i;
   }
 }
 

@@ -349,7 +349,7 @@ TEST(CIE171, Case5_8_InternalReflectedComponentInCube) {
   SceneInCode s("cie171-5.8", 0.25);
   const MaterialId wall = s.diffuse("cube", 0.5, true);
   s.room({0, 4}, {0, 4}, {0, 4}, [&](const Vec3&, const Vec3&) { return wall; });
-  s.scene().lights.push_back({"source", {2, 2, 2}, kCubeFlux, {1, 1, 1}});
+  s.scene().lights.push_back({"source", {2, 2, 2}, kCubeFlux, {1, 1, 1}, nullptr});
   std::vector<Point> points = {
       {"floor-c", {2, 2, 0}, {0, 0, 1}, 0},       {"floor-e", {2, 0.25, 0}, {0, 0, 1}, 0},
       {"floor-k", {0.25, 0.25, 0}, {0, 0, 1}, 0}, {"wall-c", {0, 2, 2}, {1, 0, 0}, 0},
