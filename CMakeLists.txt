@@ -64,6 +64,8 @@ find_package(CLI11 REQUIRED)
 find_package(OpenEXR 3 CONFIG REQUIRED)  # ca-pathtrace's .exr images
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 find_package(glfw3 3.3 REQUIRED)
+# Projector calibration from correspondences (viewer/calibration_solver.h).
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
 pkg_check_modules(LCMS2 REQUIRED IMPORTED_TARGET lcms2)

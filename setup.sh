@@ -15,6 +15,7 @@ packages=(
   libgtest-dev
   liblcms2-dev libcairo2-dev
   libopenexr-dev
+  libopencv-dev
   xvfb xauth
   slurm-wlm munge
   python3

@@ -126,6 +126,7 @@ add_executable(viewer_tests
   viewer/window_session_test.cpp
   viewer/session_test.cpp
   viewer/projector_test.cpp
+  viewer/calibration_test.cpp
   viewer/colour_card_test.cpp
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp

@@ -17,6 +17,9 @@ add_library(ca_viewer STATIC
   projector_calibration.cpp
   surface_reflectance.cpp
   projector.cpp
+  calibration_points.cpp
+  calibration_solver.cpp
+  calibration_request.cpp
   colour_card.cpp
   rooms.cpp
   session.cpp
@@ -32,6 +35,11 @@ target_link_libraries(ca_viewer
   PRIVATE ca_warnings PkgConfig::STB PkgConfig::IMGUI glfw)
 # Colour cards: PDF and PNG pages through cairo; CLI11 for their flags.
 target_link_libraries(ca_viewer PRIVATE PkgConfig::CAIRO CLI11::CLI11)
+# Projector calibration: solvePnP, calibrateCamera, projectPoints.
+target_link_libraries(ca_viewer PRIVATE opencv_core opencv_calib3d)
 
 add_executable(ca-view cmd/ca-view.cpp)
 target_link_libraries(ca-view PRIVATE ca_viewer ca_warnings CLI11::CLI11)
+
+add_executable(ca-calibrate-projector cmd/ca-calibrate-projector.cpp)
+target_link_libraries(ca-calibrate-projector PRIVATE ca_viewer ca_warnings CLI11::CLI11)

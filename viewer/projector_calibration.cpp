@@ -112,7 +112,9 @@ int read_size(const JsonNode& node) {
   return static_cast<int>(v);
 }
 
-void read_resolution(const JsonNode& root, ProjectorCalibration* c) {
+}  // namespace
+
+void read_projector_resolution(const JsonNode& root, ProjectorCalibration* c) {
   const JsonNode node = root.required("resolution");
   const std::vector<JsonNode> wh = node.elements();
   if (wh.size() != 2)
@@ -122,7 +124,7 @@ void read_resolution(const JsonNode& root, ProjectorCalibration* c) {
   c->intrinsics.height = read_size(wh[1]);
 }
 
-void read_intrinsics(const JsonNode& root, ProjectorCalibration* c) {
+void read_projector_intrinsics(const JsonNode& root, ProjectorCalibration* c) {
   const JsonNode node = root.required("intrinsics");
   node.expect_fields({"fx", "fy", "cx", "cy"}, quote("intrinsics"));
   c->intrinsics.fx = node.required("fx").positive();
@@ -131,7 +133,7 @@ void read_intrinsics(const JsonNode& root, ProjectorCalibration* c) {
   c->intrinsics.cy = node.required("cy").number();
 }
 
-void read_distortion(const JsonNode& root, ProjectorCalibration* c) {
+void read_projector_distortion(const JsonNode& root, ProjectorCalibration* c) {
   const std::optional<JsonNode> node = root.find("distortion");
   if (!node) return;
   LensDistortion& d = c->distortion;
@@ -149,6 +151,8 @@ void read_distortion(const JsonNode& root, ProjectorCalibration* c) {
   for (int i = 0; i < 5; ++i)
     if (auto n = node->find(names[i])) *fields[i] = n->number();
 }
+
+namespace {
 
 // Rows of a world → projector rotation, checked and made exactly orthonormal.
 void read_rotation(const JsonNode& node, ProjectorCalibration* c) {
@@ -260,7 +264,9 @@ ProjectorResponse read_table(const JsonNode& node) {
   return ProjectorResponse::table(std::move(input), std::move(light));
 }
 
-void read_output(const JsonNode& root, ProjectorCalibration* c) {
+}  // namespace
+
+void read_projector_output(const JsonNode& root, ProjectorCalibration* c) {
   const JsonNode node = root.required("output");
   node.expect_fields({"flux_lm", "white", "gamma", "black_level", "response_table"},
                      quote("output"));
@@ -291,23 +297,23 @@ void read_output(const JsonNode& root, ProjectorCalibration* c) {
   out.response = ProjectorResponse::gamma(gamma, black);
 }
 
-}  // namespace
-
 ProjectorCalibration parse_projector_calibration(const JsonDocument& doc) {
   const JsonNode root = doc.root();
   if (!root.json().is_object())
     root.fail("a projector calibration must be a JSON object {...}, got " +
               json_type_phrase(root.json()));
-  root.expect_fields({"resolution", "intrinsics", "distortion", "pose", "near", "far", "output"},
+  root.expect_fields({"resolution", "intrinsics", "distortion", "pose", "near", "far", "output",
+                      "reprojection_rms_px", "residuals", "uncertainty", "misalignment_px",
+                      "warnings", "solved_from"},
                      "the projector calibration");
   ProjectorCalibration c;
   c.file = doc.file();
-  read_resolution(root, &c);
-  read_intrinsics(root, &c);
-  read_distortion(root, &c);
+  read_projector_resolution(root, &c);
+  read_projector_intrinsics(root, &c);
+  read_projector_distortion(root, &c);
   read_pose(root, &c);
   read_clip(root, &c);
-  read_output(root, &c);
+  read_projector_output(root, &c);
   return c;
 }
 

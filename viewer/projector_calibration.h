@@ -21,6 +21,7 @@
 namespace ca {
 
 class JsonDocument;
+class JsonNode;
 
 // Brown–Conrady radial (k1, k2, k3) and tangential (p1, p2) terms, as OpenCV's distCoeffs
 // (k1, k2, p1, p2, k3):
@@ -79,5 +80,13 @@ struct ProjectorCalibration {
 // not a rotation, far ≤ near, a response table that falls, ...).
 ProjectorCalibration load_projector_calibration(const std::filesystem::path& file);
 ProjectorCalibration parse_projector_calibration(const JsonDocument& doc);
+
+// Pieces of that reader, for files that embed the same fields (viewer/calibration_points.h):
+// "resolution" (required), "intrinsics" (required), "distortion" (optional) and "output"
+// (required) of the object `root`, with the same checks and messages.
+void read_projector_resolution(const JsonNode& root, ProjectorCalibration* c);
+void read_projector_intrinsics(const JsonNode& root, ProjectorCalibration* c);
+void read_projector_distortion(const JsonNode& root, ProjectorCalibration* c);
+void read_projector_output(const JsonNode& root, ProjectorCalibration* c);
 
 }  // namespace ca
