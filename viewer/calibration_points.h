@@ -20,8 +20,8 @@
 namespace ca {
 
 struct Correspondence {
-  Vec3 world;
-  glm::dvec2 pixel;
+  Vec3 world{0.0};
+  glm::dvec2 pixel{0.0};
   std::string name;  // optional, for messages ("room corner NE")
   FileLoc loc;       // where the point is in its file
   int index = 0;     // 1-based, as messages count them

@@ -128,14 +128,50 @@ cv::Mat dist_coeffs(const LensDistortion& d) {
 
 cv::TermCriteria tight() { return {cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-14}; }
 
+double rms_of(const Geometry& g, const std::vector<cv::Point3d>& world,
+              const std::vector<cv::Point2d>& px);
+bool all_in_front(const Geometry& g, const std::vector<cv::Point3d>& world);
+
+// The pose for given intrinsics: SQPnP (a global minimum of the reprojection error) and
+// EPnP, the better fit with every point in front (either may throw on unusual sets).
+bool initial_pose(const std::vector<cv::Point3d>& world, const std::vector<cv::Point2d>& px,
+                  const cv::Matx33d& k, const cv::Mat& dist, cv::Mat& rvec, cv::Mat& tvec) {
+  bool found = false, best_in_front = false;
+  double best_rms = std::numeric_limits<double>::infinity();
+  for (const int method : {cv::SOLVEPNP_SQPNP, cv::SOLVEPNP_EPNP}) {
+    cv::Mat r, t;
+    try {
+      if (!cv::solvePnP(world, px, k, dist, r, t, false, method)) continue;
+    } catch (const cv::Exception&) {
+      continue;
+    }
+    Geometry g;
+    g.k = k;
+    g.dist = dist;
+    g.rvec = cv::Vec3d(r);
+    g.tvec = cv::Vec3d(t);
+    const double rms = rms_of(g, world, px);
+    const bool in_front = all_in_front(g, world);
+    if (!std::isfinite(rms)) continue;
+    if (!found || (in_front && !best_in_front) || (in_front == best_in_front && rms < best_rms)) {
+      found = true;
+      best_in_front = in_front;
+      best_rms = rms;
+      r.copyTo(rvec);
+      t.copyTo(tvec);
+    }
+  }
+  return found;
+}
+
 Geometry solve_pose(const std::vector<cv::Point3d>& world, const std::vector<cv::Point2d>& px,
                     const PinholeIntrinsics& k, const LensDistortion& d) {
   Geometry g;
   g.k = camera_matrix(k);
   g.dist = dist_coeffs(d);
   cv::Mat rvec, tvec;
-  if (!cv::solvePnP(world, px, g.k, g.dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP))
-    throw InternalError("cv::solvePnP (SQPnP) found no pose");
+  if (!initial_pose(world, px, g.k, g.dist, rvec, tvec))
+    throw InternalError("cv::solvePnP (SQPnP, EPnP) found no pose");
   cv::solvePnPRefineLM(world, px, g.k, g.dist, rvec, tvec, tight());
   g.rvec = cv::Vec3d(rvec);
   g.tvec = cv::Vec3d(tvec);
@@ -338,7 +374,7 @@ Attempt refine_jointly(Geometry g, const std::vector<cv::Point3d>& world,
 
 // Seeds for the joint fit: for intrinsic guesses (the DLT's where it is plausible — it needs
 // ≥ 2 points off a dominant plane —, and a grid of focal lengths and principal points, lens
-// shift up or down included) the pose by SQPnP; the few best by RMS are refined jointly and
+// shift up or down included) the pose by initial_pose; the few best by RMS are refined jointly and
 // the best fit with every point in front wins.
 Geometry solve_intrinsics_and_pose(const std::vector<cv::Point3d>& world,
                                    const std::vector<cv::Point2d>& px, int width, int height,
@@ -358,7 +394,7 @@ Geometry solve_intrinsics_and_pose(const std::vector<cv::Point3d>& world,
     Attempt a;
     a.g.k = k;
     cv::Mat rvec, tvec;
-    if (!cv::solvePnP(world, px, k, a.g.dist, rvec, tvec, false, cv::SOLVEPNP_SQPNP)) continue;
+    if (!initial_pose(world, px, k, a.g.dist, rvec, tvec)) continue;
     a.g.rvec = cv::Vec3d(rvec);
     a.g.tvec = cv::Vec3d(tvec);
     a.rms = rms_of(a.g, world, px);

@@ -1,7 +1,8 @@
 // Solving a projector's calibration from correspondences (docs/projector.md, "Calibrating on
 // site"), with OpenCV:
-//   intrinsics given     the pose from ≥ 4 points: cv::solvePnP (SQPnP) + cv::solvePnPRefineLM;
-//   intrinsics free      ≥ 6 points not in one plane: seeds from the DLT and a grid of focal
+//   intrinsics given     the pose from ≥ 4 points: cv::solvePnP (SQPnP or EPnP) +
+//   cv::solvePnPRefineLM; intrinsics free      ≥ 6 points not in one plane: seeds from the DLT and
+//   a grid of focal
 //                        lengths and principal points (the pose by SQPnP for each), then a
 //                        joint Levenberg–Marquardt fit on cv::projectPoints and its Jacobian
 //                        (square pixels, principal point free, radial k1 from 15 points on,
@@ -22,8 +23,8 @@
 namespace ca {
 
 struct PointResidual {
-  glm::dvec2 predicted;  // where the solution puts the model point, px
-  glm::dvec2 residual;   // clicked − predicted, px
+  glm::dvec2 predicted{0.0};  // where the solution puts the model point, px
+  glm::dvec2 residual{0.0};   // clicked − predicted, px
   double depth_m = 0;    // along the projector's axis
 };
 
@@ -63,7 +64,7 @@ struct CalibrationSolution {
   // rvec (3), tvec (3), then f, cx, cy, k1, k2 as far as solved; rvec/tvec are OpenCV's, in
   // the frame of the points' centroid `origin` (X_p = R (X_w − origin) + t).
   std::vector<double> covariance;
-  Vec3 origin;
+  Vec3 origin{0.0};
   // The expected misalignment (1σ, px) of a model point seen at `pixel` at `depth_m`.
   double expected_misalignment_px(const glm::dvec2& pixel, double depth_m) const;
 };

@@ -14,8 +14,10 @@
 #include "common/base/error.h"
 #include "common/file/json_reader.h"
 #include "tests/input_error_message.h"
+#include "viewer/calibration_points.h"
 #include "viewer/calibration_request.h"
 #include "viewer/calibration_solver.h"
+#include "viewer/projector_calibration.h"
 
 namespace ca {
 namespace {
@@ -305,6 +307,216 @@ TEST(CalibrationSolver, IntrinsicsAndPoseFromTwelvePointsAreWithinOneAndAHalfOfM
   EXPECT_GE(t.consistent_orientation, 95);
   EXPECT_GE(t.consistent_fx, 95);
   EXPECT_GE(t.check_consistent, 0.95 * t.checks);
+}
+
+// ---- the file, and bad or degenerate input ----
+
+std::string json_number(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+// POINTS.json text for a set, point i on line i + 2; `extra` goes after "resolution" on
+// the first line (e.g. "\"intrinsics\": {...}, ").
+std::string points_text(const CorrespondenceSet& set, const std::string& extra = "") {
+  std::ostringstream s;
+  s << "{\"resolution\": [" << set.width << ", " << set.height << "], " << extra
+    << "\"output\": {\"flux_lm\": 2500},\n\"points\": [\n";
+  for (std::size_t i = 0; i < set.points.size(); ++i) {
+    const Correspondence& p = set.points[i];
+    s << "  {\"world\": [" << json_number(p.world.x) << ", " << json_number(p.world.y) << ", "
+      << json_number(p.world.z) << "], \"pixel\": [" << json_number(p.pixel.x) << ", "
+      << json_number(p.pixel.y) << "]}" << (i + 1 < set.points.size() ? "," : "") << "\n";
+  }
+  s << "]}\n";
+  return s.str();
+}
+
+std::string intrinsics_text(const PinholeIntrinsics& k) {
+  return "\"intrinsics\": {\"fx\": " + json_number(k.fx) + ", \"fy\": " + json_number(k.fy) +
+         ", \"cx\": " + json_number(k.cx) + ", \"cy\": " + json_number(k.cy) + "}, ";
+}
+
+CorrespondenceSet parse_points(const std::string& text) {
+  const JsonDocument doc("points.json", text);
+  return parse_correspondences(doc);
+}
+
+std::string solve_message(const std::string& text) {
+  return message_of([&] { solve_projector_calibration(parse_points(text)); });
+}
+
+// A room projector and 12 points off one plane (drawn until they are).
+struct Example {
+  ProjectorCalibration truth;
+  CorrespondenceSet set;
+};
+Example example(int n, double noise_px, unsigned seed) {
+  std::mt19937 rng(seed);
+  const Room room;
+  for (;;) {
+    Example e;
+    e.truth = random_projector(rng, room);
+    e.set = correspondences(e.truth, room, n, noise_px, false, rng);
+    if (spread_off_one_plane(e.set)) return e;
+  }
+}
+
+TEST(CalibrationPoints, BadInputNamesTheFileAndTheLine) {
+  const Example e = example(8, 0.5, 1);
+  const std::string good = points_text(e.set);
+  // The third point (line 5) with a NaN (Python's json writes it; it is not JSON).
+  std::string nan = good;
+  const std::size_t line5 = nan.find("  {", nan.find("  {", nan.find("  {") + 1) + 1);
+  nan.replace(nan.find("[", nan.find("pixel", line5)) + 1, 1, "NaN, 1");
+  EXPECT_NE(solve_message(nan).find("points.json:5:"), std::string::npos) << solve_message(nan);
+  std::string null = good;
+  null.replace(null.find("[", null.find("world", line5)) + 1, 0, "null, ");
+  EXPECT_NE(solve_message(null).find("points.json:5:"), std::string::npos) << solve_message(null);
+  // A model point clicked twice.
+  CorrespondenceSet twice = e.set;
+  twice.points[5].world = twice.points[1].world;
+  const std::string dup = solve_message(points_text(twice));
+  EXPECT_NE(dup.find("points.json:8: point 6 is the same model point as point 2 (line 4)"),
+            std::string::npos)
+      << dup;
+  // A pixel outside the image.
+  CorrespondenceSet outside = e.set;
+  outside.points[0].pixel.x = 1920.2;
+  const std::string out = solve_message(points_text(outside));
+  EXPECT_NE(out.find("points.json:3: point 1: pixel (1920.2"), std::string::npos) << out;
+  EXPECT_NE(solve_message(points_text(e.set, "\"distortion\": [0, 0, 0, 0, 0], "))
+                .find("goes with \"intrinsics\""),
+            std::string::npos);
+  EXPECT_NE(solve_message(points_text(e.set, "\"pionts\": [], ")).find("unknown field \"pionts\""),
+            std::string::npos);
+}
+
+TEST(CalibrationSolver, TooFewCollinearOrCoplanarPointsAreRefused) {
+  const Example e = example(8, 0.5, 2);
+  CorrespondenceSet five = e.set;
+  five.points.resize(5);
+  EXPECT_NE(solve_message(points_text(five))
+                .find("5 points; solving the intrinsics and the pose "
+                      "needs at least 6"),
+            std::string::npos);
+  CorrespondenceSet three = e.set;
+  three.points.resize(3);
+  EXPECT_NE(solve_message(points_text(three, intrinsics_text(e.truth.intrinsics)))
+                .find("3 points; solving the pose needs at least 4"),
+            std::string::npos);
+  // Points between two of them: one line.
+  CorrespondenceSet line = e.set;
+  for (std::size_t i = 0; i < line.points.size(); ++i) {
+    const double t = static_cast<double>(i) / static_cast<double>(line.points.size() - 1);
+    line.points[i].world =
+        e.set.points[0].world + t * (e.set.points[1].world - e.set.points[0].world);
+    line.points[i].pixel = *e.truth.project(line.points[i].world);
+  }
+  EXPECT_NE(solve_message(points_text(line, intrinsics_text(e.truth.intrinsics)))
+                .find("the points lie on one line"),
+            std::string::npos);
+  // Points on the far wall only: the intrinsics are refused, the pose is solved.
+  CorrespondenceSet wall = e.set;
+  const Room room;
+  for (Correspondence& p : wall.points) {  // the rays of the same pixels, to the far wall's plane
+    const Vec3 d = e.truth.direction(*e.truth.normalised(p.pixel));
+    p.world = e.truth.position + d * ((room.hi.y - e.truth.position.y) / d.y);
+  }
+  EXPECT_NE(solve_message(points_text(wall)).find("the points lie in one plane"),
+            std::string::npos);
+  EXPECT_EQ(solve_message(points_text(wall, intrinsics_text(e.truth.intrinsics))), "(no error)");
+}
+
+TEST(CalibrationSolver, PointBehindTheProjectorIsNamed) {
+  Example e = example(9, 0.5, 3);
+  // Point 9 (line 11): a model point behind the projector, with a pixel in the image.
+  e.set.points[8].world = e.truth.position - 1.5 * e.truth.forward + 0.2 * e.truth.right;
+  const std::string m = solve_message(points_text(e.set, intrinsics_text(e.truth.intrinsics)));
+  EXPECT_NE(m.find("points.json:11: point 9 is behind the projector"), std::string::npos) << m;
+}
+
+TEST(CalibrationSolver, OutlierIsWarnedWithItsLine) {
+  Example e = example(20, 0.5, 4);
+  e.set.points[6].pixel += glm::dvec2(25, -20);  // point 7, line 9: clicked on the wrong corner
+  const CalibrationSolution s = solve_projector_calibration(
+      parse_points(points_text(e.set, intrinsics_text(e.truth.intrinsics))));
+  ASSERT_FALSE(s.warnings.empty());
+  EXPECT_NE(s.warnings[0].find("points.json:9: point 7 is"), std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[0].find("more than 3 × the RMS"), std::string::npos);
+  for (std::size_t i = 1; i < s.warnings.size(); ++i)
+    EXPECT_EQ(s.warnings[i].find("point"), std::string::npos) << s.warnings[i];
+}
+
+TEST(CalibrationSolver, RadialDistortionIsSolvedFromManyPoints) {
+  std::mt19937 rng(6);
+  const Room room;
+  for (double k1 : {-0.08, 0.05}) {
+    ProjectorCalibration truth;
+    CorrespondenceSet set;
+    do {
+      truth = random_projector(rng, room);
+      truth.distortion.k1 = k1;
+      set = correspondences(truth, room, 40, 0.3, false, rng);
+    } while (!spread_off_one_plane(set));
+    const CalibrationSolution s = solve_projector_calibration(set);
+    EXPECT_EQ(s.radial_terms, 2);
+    EXPECT_NEAR(s.calibration.distortion.k1, k1, 0.02);
+    EXPECT_LT(s.rms_px, 0.5);
+    EXPECT_NEAR(s.calibration.intrinsics.fx / truth.intrinsics.fx, 1, 0.02);
+  }
+}
+
+TEST(CalibrationSolver, FewPointsAskForMoreWhereTheImageIsPoorlyFixed) {
+  Example few = example(6, 0.5, 7);
+  const CalibrationSolution s = solve_projector_calibration(
+      parse_points(points_text(few.set, intrinsics_text(few.truth.intrinsics))));
+  Example many = example(80, 0.5, 7);
+  const CalibrationSolution m = solve_projector_calibration(
+      parse_points(points_text(many.set, intrinsics_text(many.truth.intrinsics))));
+  EXPECT_FALSE(s.misalignment.more_points_near.empty()) << s.misalignment.max_px;
+  EXPECT_TRUE(m.misalignment.more_points_near.empty()) << m.misalignment.max_px;
+  EXPECT_GT(s.misalignment.median_px, 2 * m.misalignment.median_px);
+  // The worst area first.
+  const auto& near = s.misalignment.more_points_near;
+  ASSERT_FALSE(near.empty());
+  EXPECT_EQ(s.expected_misalignment_px(near[0], s.misalignment.depth_m), s.misalignment.max_px);
+}
+
+TEST(CalibrateProjector, WritesACalibrationTheViewerReadsAndNothingOnBadInput) {
+  const std::filesystem::path dir =
+      std::filesystem::path(CA_BINARY_DIR) / "test-output" / "calibrate-projector";
+  std::filesystem::create_directories(dir);
+  const Example e = example(12, 0.5, 8);
+  { std::ofstream(dir / "points.json") << points_text(e.set); }
+  CalibrateRequest request;
+  request.points = (dir / "points.json").string();
+  request.out = (dir / "cal.json").string();
+  std::ostringstream log;
+  const CalibrationSolution s = run_calibrate_projector(request, &log);
+  EXPECT_NE(log.str().find("reprojection RMS"), std::string::npos) << log.str();
+  const ProjectorCalibration c = load_projector_calibration(request.out);
+  EXPECT_DOUBLE_EQ(c.intrinsics.fx, s.calibration.intrinsics.fx);
+  EXPECT_DOUBLE_EQ(c.output.flux_lm, 2500);
+  for (const Correspondence& p : e.set.points)
+    EXPECT_LT(glm::length(*c.project(p.world) - *s.calibration.project(p.world)), 1e-6);
+  const JsonDocument written(request.out);
+  const Json& j = written.root().json();
+  EXPECT_DOUBLE_EQ(j["reprojection_rms_px"].get<double>(), s.rms_px);
+  EXPECT_EQ(j["residuals"].size(), 12u);
+  EXPECT_TRUE(j["uncertainty"].contains("position_m"));
+  EXPECT_TRUE(j["misalignment_px"].contains("grid"));
+  // Bad input: no file, and no temporary left.
+  CorrespondenceSet bad = e.set;
+  bad.points[2].world = bad.points[0].world;
+  { std::ofstream(dir / "bad.json") << points_text(bad); }
+  request.points = (dir / "bad.json").string();
+  request.out = (dir / "never.json").string();
+  EXPECT_NE(message_of([&] { run_calibrate_projector(request, nullptr); }).find("bad.json:5:"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(request.out));
 }
 
 }  // namespace
