@@ -171,6 +171,18 @@ add_test(NAME ca_view.UnknownDisplayFailsCleanly
   COMMAND sh -c "rm -f ${PROJECT_BINARY_DIR}/never-display.png; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --display filmic --screenshot ${PROJECT_BINARY_DIR}/never-display.png; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/never-display.png && echo no-output")
 set_tests_properties(ca_view.UnknownDisplayFailsCleanly PROPERTIES FIXTURES_REQUIRED viewer_model
   ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "--display: \"filmic\" is not one of perceived, photographic.*exit=1.*no-output")
+# ca-calibrate-projector (docs/projector.md, "Calibrating on site"): the example's clicked points
+# give a calibration that ca-view projects with; bad points end with file:line and exit 1.
+set(ca_cal_dir ${PROJECT_BINARY_DIR}/test-output/calibrate-projector-cli)
+add_test(NAME ca_calibrate_projector.ExampleSolvesAndCaViewProjectsWithIt
+  COMMAND sh -c "mkdir -p ${ca_cal_dir} && $<TARGET_FILE:ca-calibrate-projector> ${PROJECT_SOURCE_DIR}/examples/window-room/projector-points.json -o ${ca_cal_dir}/cal.json && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --projector ${ca_cal_dir}/cal.json --projector-out ${ca_cal_dir}/projector.png && test -s ${ca_cal_dir}/projector.png && echo projected")
+set_tests_properties(ca_calibrate_projector.ExampleSolvesAndCaViewProjectsWithIt PROPERTIES
+  FIXTURES_REQUIRED viewer_model ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "solved intrinsics and pose from 10 points.*reprojection RMS 0\\.[0-9]+ px.*click more points.*projected")
+add_test(NAME ca_calibrate_projector.DuplicatePointExitsWithItsLine
+  COMMAND sh -c "mkdir -p ${ca_cal_dir} && rm -f ${ca_cal_dir}/never.json && printf '{\"resolution\": [640, 400], \"output\": {\"flux_lm\": 1000},\\n\"points\": [\\n{\"world\": [1, 2, 0], \"pixel\": [10, 20]},\\n{\"world\": [1, 2, 0], \"pixel\": [30, 40]}]}\\n' > ${ca_cal_dir}/dup.json; $<TARGET_FILE:ca-calibrate-projector> ${ca_cal_dir}/dup.json -o ${ca_cal_dir}/never.json; echo exit=$?; test ! -e ${ca_cal_dir}/never.json && echo no-output")
+set_tests_properties(ca_calibrate_projector.DuplicatePointExitsWithItsLine PROPERTIES PASS_REGULAR_EXPRESSION
+  "dup\\.json:4: point 2 is the same model point as point 1 \\(line 3\\).*exit=1.*no-output")
 add_test(NAME ca_precompute.DryRunPrintsAndWritesReport
   COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --dry-run --report ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"dropped_triangles\"' ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"area_m2\"' ${PROJECT_BINARY_DIR}/dry-run-report.json")
 set_tests_properties(ca_precompute.DryRunPrintsAndWritesReport PROPERTIES PASS_REGULAR_EXPRESSION
@@ -233,6 +245,7 @@ ca_exit_code_test(ca-sky --type 16 --sun 30,180)
 ca_exit_code_test(ca-examples ${PROJECT_BINARY_DIR}/test-output/exit-codes/examples
                   --cornell-source ${PROJECT_BINARY_DIR}/no-such-folder)
 ca_exit_code_test(ca-view @BAD_H5@ --headless --screenshot ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.png)
+ca_exit_code_test(ca-calibrate-projector @BAD_JSON@ -o ${PROJECT_BINARY_DIR}/test-output/exit-codes/never-cal.json)
 ca_exit_code_test(ca-pathtrace @BAD_JSON@ --sensors ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.csv)
 if(CA_BUILD_BENCH)
   ca_exit_code_test(bench-eval-error @BAD_H5@)

@@ -324,10 +324,10 @@ struct Attempt {
 };
 
 // Levenberg–Marquardt with Marquardt's scaling (the damping λ·diag(JᵀJ)) on the
-// reprojection error. Tried first and dropped: cv::calibrateCamera with the intrinsic guess
-// starts from its own DLT pose, which fails for sets with few points off one wall (5 of 100
-// synthetic rooms ended at 8–160 px RMS); cv::LMSolver stopped short of the minimum after 300
-// iterations on most of them (calibration_test.cpp compares with the maximum likelihood).
+// reprojection error. Tried instead and dropped: cv::calibrateCamera from the same intrinsic
+// seeds (CALIB_USE_INTRINSIC_GUESS) starts from a pose of its own and, in a few of the 100
+// synthetic rooms of calibration_test.cpp, ends away from the minimum (orientation p95 0.60°
+// against the maximum likelihood's 0.39°, fx p95 2.0 % against 1.3 %); this fit matches it.
 Attempt refine_jointly(Geometry g, const std::vector<cv::Point3d>& world,
                        const std::vector<cv::Point2d>& px, int width, int radial) {
   const int count = FreeParameters{true, radial}.count();
