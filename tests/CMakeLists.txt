@@ -125,6 +125,7 @@ add_executable(viewer_tests
   viewer/rooms_test.cpp
   viewer/window_session_test.cpp
   viewer/session_test.cpp
+  viewer/projector_loop_test.cpp
   viewer/projector_test.cpp
   viewer/calibration_test.cpp
   viewer/colour_card_test.cpp
