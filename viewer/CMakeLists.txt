@@ -20,6 +20,7 @@ add_library(ca_viewer STATIC
   calibration_points.cpp
   calibration_solver.cpp
   calibration_request.cpp
+  projector_radiometry.cpp
   colour_card.cpp
   rooms.cpp
   session.cpp
