@@ -132,6 +132,7 @@ add_executable(viewer_tests
   viewer/colour_card_test.cpp
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp
+  viewer/projector_radiometry_cli_test.cpp  # last: its headless runs end the EGL contexts
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
 target_link_libraries(viewer_tests PRIVATE PkgConfig::STB CLI11::CLI11)  # colour-card PNG checks, flags
@@ -185,6 +186,14 @@ add_test(NAME ca_calibrate_projector.DuplicatePointExitsWithItsLine
   COMMAND sh -c "mkdir -p ${ca_cal_dir} && rm -f ${ca_cal_dir}/never.json && printf '{\"resolution\": [640, 400], \"output\": {\"flux_lm\": 1000},\\n\"points\": [\\n{\"world\": [1, 2, 0], \"pixel\": [10, 20]},\\n{\"world\": [1, 2, 0], \"pixel\": [30, 40]}]}\\n' > ${ca_cal_dir}/dup.json; $<TARGET_FILE:ca-calibrate-projector> ${ca_cal_dir}/dup.json -o ${ca_cal_dir}/never.json; echo exit=$?; test ! -e ${ca_cal_dir}/never.json && echo no-output")
 set_tests_properties(ca_calibrate_projector.DuplicatePointExitsWithItsLine PROPERTIES PASS_REGULAR_EXPRESSION
   "dup\\.json:4: point 2 is the same model point as point 1 \\(line 3\\).*exit=1.*no-output")
+add_test(NAME ca_calibrate_projector.WritesRadiometricPatterns
+  COMMAND sh -c "rm -rf ${ca_cal_dir}/patterns && $<TARGET_FILE:ca-calibrate-projector> --patterns ${ca_cal_dir}/patterns --resolution 64x40 && ls ${ca_cal_dir}/patterns | wc -l")
+set_tests_properties(ca_calibrate_projector.WritesRadiometricPatterns PROPERTIES PASS_REGULAR_EXPRESSION
+  "wrote 37 patterns.*\n37")
+add_test(NAME ca_calibrate_projector.RadiometryWithoutCardExitsWithMessage
+  COMMAND sh -c "$<TARGET_FILE:ca-calibrate-projector> --radiometry m.h5 --calibration c.json --captures d --surface-out s.png; echo exit=$?")
+set_tests_properties(ca_calibrate_projector.RadiometryWithoutCardExitsWithMessage PROPERTIES
+  PASS_REGULAR_EXPRESSION "--radiometry needs --card X0,Y0,X1,Y1.*exit=1")
 add_test(NAME ca_precompute.DryRunPrintsAndWritesReport
   COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json --dry-run --report ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"dropped_triangles\"' ${PROJECT_BINARY_DIR}/dry-run-report.json && grep -q '\"area_m2\"' ${PROJECT_BINARY_DIR}/dry-run-report.json")
 set_tests_properties(ca_precompute.DryRunPrintsAndWritesReport PROPERTIES PASS_REGULAR_EXPRESSION

@@ -21,6 +21,7 @@ add_library(ca_viewer STATIC
   calibration_solver.cpp
   calibration_request.cpp
   projector_radiometry.cpp
+  projector_radiometry_request.cpp
   colour_card.cpp
   rooms.cpp
   session.cpp

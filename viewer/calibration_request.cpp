@@ -11,9 +11,8 @@ namespace ca {
 void CalibrateRequest::add_flags(CLI::App& app) {
   app.add_option("points", points,
                  "correspondences: {\"resolution\": [W, H], \"points\": [{\"world\": [x, y, z], "
-                 "\"pixel\": [u, v]}, ...]} (docs/projector.md)")
-      ->required();
-  app.add_option("-o,--out", out, "the calibration file to write (JSON)")->required();
+                 "\"pixel\": [u, v]}, ...]} (docs/projector.md)");
+  app.add_option("-o,--out", out, "the calibration file to write (JSON)");
   app.add_option("--flux-lm", flux_lm,
                  "the projector's full-white output, ANSI lumens (when POINTS.json has no "
                  "\"output\")");
@@ -132,6 +131,9 @@ Json calibration_json(const CalibrationSolution& s, const CorrespondenceSet& set
 }
 
 CalibrationSolution run_calibrate_projector(const CalibrateRequest& request, std::ostream* log) {
+  if (request.points.empty())
+    throw InputError("give the correspondences POINTS.json (or --patterns / --radiometry)");
+  if (request.out.empty()) throw InputError("-o: give the calibration file to write");
   const CorrespondenceSet set = load_correspondences(request.points);
   const Json output = output_json(set, request.flux_lm);
   const CalibrationSolution solution = solve_projector_calibration(set);
