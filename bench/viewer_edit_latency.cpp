@@ -2,13 +2,17 @@
 // edit, a sky edit and a sun move, against the CPU evaluator and the exact reference for the
 // same edit; the viewer's CPU display path (CPU evaluation + upload + drawing, what ca-view
 // uses on a software OpenGL); one frame without an edit per display model; and the error of
-// float accumulation on the GPU. Median of N; not a CTest test.
+// float accumulation on the GPU; with --projector, the projector image after a material edit
+// (docs/projector.md: GPU evaluation, read-back, compensation on the CPU). Median of N; not a
+// CTest test.
 //
 //   bench-viewer-latency /tmp/window-room-default.h5 [--repeats 5] [--size 640x400]
+//                        [--projector CAL.json]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 
 #include "common/base/flag_values.h"
@@ -16,6 +20,7 @@
 #include "precompute/reference.h"
 #include "viewer/cpu_display.h"
 #include "viewer/headless.h"
+#include "viewer/projector.h"
 #include "viewer/screenshot_request.h"
 
 namespace {
@@ -47,11 +52,13 @@ double max_rel(const ca::Evaluation& a, const ca::Evaluation& b) {
 
 int main(int argc, char** argv) {
   CLI::App app{"Viewer edit-to-pixels latency against the CPU evaluator and the exact reference."};
-  std::string file, size = "640x400";
+  std::string file, size = "640x400", projector;
   int repeats = 5;
   app.add_option("file", file, "precomputed .h5 file")->required();
   app.add_option("--repeats", repeats, "runs per measurement (median)")->capture_default_str();
   app.add_option("--size", size, "image size WxH")->capture_default_str();
+  app.add_option("--projector", projector,
+                 "also time the projector image of this calibration after a material edit");
   return ca::tool_main("bench-viewer-latency", app, argc, argv, [&] {
     int width = 0, height = 0;
     ca::parse_size(size, &width, &height);
@@ -157,6 +164,36 @@ int main(int argc, char** argv) {
           median_ms(repeats, [&](int) { cpu_renderer.render(camera, width, height, s); });
       std::printf("frame %dx%d, %s display: %.1f ms\n", width, height, ca::display_mode_name(mode),
                   frame_ms);
+    }
+
+    // The projector image after a material edit: what ca-view's projector window does.
+    if (!projector.empty()) {
+      const ca::ProjectorCalibration cal = ca::load_projector_calibration(projector);
+      const ca::ProjectorView view(headless.tables(), cal, renderer);
+      const ca::SurfaceReflectance surface = ca::SurfaceReflectance::load(
+          "", headless.tables(), cal.intrinsics.width, cal.intrinsics.height);
+      double read_ms = 0, compensate_ms = 0, compensate_cpu_ms = 0;
+      const double projector_ms = median_ms(repeats, [&](int r) {
+        material_edit(r);
+        gpu.set_materials(materials);
+        gpu.update();
+        const auto t1 = Clock::now();
+        const ca::Evaluation e = gpu.read_back();
+        const auto t2 = Clock::now();
+        const std::clock_t c2 = std::clock();
+        const ca::ProjectorFrame frame =
+            ca::compensate_projector(view, e, surface, ca::ProjectorSettings{});
+        compensate_cpu_ms = 1000.0 * double(std::clock() - c2) / CLOCKS_PER_SEC;
+        const auto t3 = Clock::now();
+        read_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
+        compensate_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
+        (void)frame;
+      });
+      std::printf(
+          "projector %dx%d after a material edit: %.1f ms (last run: read-back %.1f ms, "
+          "CPU compensation %.1f ms, %.1f ms of CPU time)\n",
+          cal.intrinsics.width, cal.intrinsics.height, projector_ms, read_ms, compensate_ms,
+          compensate_cpu_ms);
     }
 
     // Accuracy of both precisions against the CPU evaluator.
