@@ -1,7 +1,12 @@
 #include "viewer/calibration_request.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
 #include <ostream>
+#include <utility>
 
 #include "common/base/messages.h"
 #include "common/file/atomic_write.h"
@@ -16,6 +21,9 @@ void CalibrateRequest::add_flags(CLI::App& app) {
   app.add_option("--flux-lm", flux_lm,
                  "the projector's full-white output, ANSI lumens (when POINTS.json has no "
                  "\"output\")");
+  app.add_option("--misalignment-png", misalignment_png,
+                 "also write the expected misalignment map (projector pixels: green < 0.5 px, "
+                 "yellow < 1 px, red above) with the clicked points");
 }
 
 namespace {
@@ -130,6 +138,34 @@ Json calibration_json(const CalibrationSolution& s, const CorrespondenceSet& set
   return j;
 }
 
+Image misalignment_image(const CalibrationSolution& s, const CorrespondenceSet& set) {
+  const MisalignmentMap& m = s.misalignment;
+  Image image;
+  image.width = set.width;
+  image.height = set.height;
+  image.rgba.assign(4 * std::size_t(set.width) * set.height, 255);
+  for (int y = 0; y < set.height; ++y)
+    for (int x = 0; x < set.width; ++x) {
+      const int col = std::min(m.columns - 1, x * m.columns / set.width);
+      const int row = std::min(m.rows - 1, y * m.rows / set.height);
+      const double sigma = m.sigma_px[std::size_t(row * m.columns + col)];
+      const std::array<std::uint8_t, 3> colour =
+          sigma > kMisalignmentLimitPx         ? std::array<std::uint8_t, 3>{200, 30, 30}
+          : sigma > 0.5 * kMisalignmentLimitPx ? std::array<std::uint8_t, 3>{200, 180, 30}
+                                               : std::array<std::uint8_t, 3>{30, 150, 50};
+      std::copy(colour.begin(), colour.end(), &image.rgba[4 * (std::size_t(y) * set.width + x)]);
+    }
+  const int arm = std::max(3, set.width / 160);
+  for (const Correspondence& p : set.points) {
+    const int cx = int(std::lround(p.pixel.x)), cy = int(std::lround(p.pixel.y));
+    for (int d = -arm; d <= arm; ++d)
+      for (const auto& [x, y] : {std::pair{cx + d, cy}, std::pair{cx, cy + d}})
+        if (x >= 0 && y >= 0 && x < set.width && y < set.height)
+          for (int k = 0; k < 3; ++k) image.rgba[4 * (std::size_t(y) * set.width + x) + k] = 255;
+  }
+  return image;
+}
+
 CalibrationSolution run_calibrate_projector(const CalibrateRequest& request, std::ostream* log) {
   if (request.points.empty())
     throw InputError("give the correspondences POINTS.json (or --patterns / --radiometry)");
@@ -139,6 +175,10 @@ CalibrationSolution run_calibrate_projector(const CalibrateRequest& request, std
   const CalibrationSolution solution = solve_projector_calibration(set);
   const Json j = calibration_json(solution, set, output);
   write_file_atomically(request.out, [&](std::ostream& os) { os << j.dump(2) << "\n"; });
+  if (!request.misalignment_png.empty())
+    write_atomically(request.misalignment_png, [&](const std::filesystem::path& temp) {
+      write_png(misalignment_image(solution, set), temp.string());
+    });
   if (log) print_summary(solution, set, request.out, *log);
   return solution;
 }

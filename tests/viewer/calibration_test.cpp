@@ -471,8 +471,9 @@ TEST(CalibrationSolver, RadialDistortionIsSolvedFromManyPoints) {
 
 TEST(CalibrationSolver, FewPointsAskForMoreWhereTheImageIsPoorlyFixed) {
   Example few = example(6, 0.5, 7);
-  const CalibrationSolution s = solve_projector_calibration(
-      parse_points(points_text(few.set, intrinsics_text(few.truth.intrinsics))));
+  const CorrespondenceSet few_set =
+      parse_points(points_text(few.set, intrinsics_text(few.truth.intrinsics)));
+  const CalibrationSolution s = solve_projector_calibration(few_set);
   Example many = example(80, 0.5, 7);
   const CalibrationSolution m = solve_projector_calibration(
       parse_points(points_text(many.set, intrinsics_text(many.truth.intrinsics))));
@@ -483,6 +484,15 @@ TEST(CalibrationSolver, FewPointsAskForMoreWhereTheImageIsPoorlyFixed) {
   const auto& near = s.misalignment.more_points_near;
   ASSERT_FALSE(near.empty());
   EXPECT_EQ(s.expected_misalignment_px(near[0], s.misalignment.depth_m), s.misalignment.max_px);
+  // The picture of it: red where more points are needed, the clicked points white.
+  const Image map = misalignment_image(s, few_set);
+  ASSERT_EQ(map.width, 1920);
+  const std::uint8_t* worst = map.pixel(int(near[0].x), int(near[0].y));
+  EXPECT_GT(worst[0], 150);
+  EXPECT_LT(worst[1], 100);
+  const glm::dvec2 clicked = few_set.points[0].pixel;
+  const std::uint8_t* cross = map.pixel(int(std::lround(clicked.x)), int(std::lround(clicked.y)));
+  EXPECT_EQ(cross[0] + cross[1] + cross[2], 3 * 255);
 }
 
 TEST(CalibrateProjector, WritesACalibrationTheViewerReadsAndNothingOnBadInput) {
