@@ -129,6 +129,7 @@ add_executable(viewer_tests
   viewer/colour_card_test.cpp
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp
+  viewer/window_view_test.cpp
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
 target_link_libraries(viewer_tests PRIVATE PkgConfig::STB CLI11::CLI11)  # colour-card PNG checks, flags

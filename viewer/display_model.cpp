@@ -114,10 +114,15 @@ DisplayMapping choose_display_mapping(DisplayMode mode, const ExposureSetting& e
   m.ev = choose_ev(exposure, luminance, std::vector<double>(luminance.size(), 1.0));
   if (mode == DisplayMode::Photographic) return m;
 
-  // 1. Adaptation luminance; 2. the adapting light and CAT16.
-  double log_sum = 0, chroma_n = 0;
+  // 1. Adaptation luminance; 2. the adapting light and CAT16: from the room's pixels, or from
+  // all where the view shows no room.
+  const bool room_in_view =
+      std::any_of(visible.begin(), visible.end(), [](const ViewSample& s) { return !s.outside; });
+  double log_sum = 0, chroma_n = 0, adapting_n = 0;
   Rgb chroma_sum;
   for (std::size_t i = 0; i < visible.size(); ++i) {
+    if (room_in_view && visible[i].outside) continue;
+    adapting_n += 1;
     log_sum += std::log(std::max(luminance[i], kSmallestLuminance));
     Rgb light = positive(visible[i].light);
     if (!(light.luminance() > 0)) light = positive(visible[i].radiance);
@@ -129,7 +134,7 @@ DisplayMapping choose_display_mapping(DisplayMode mode, const ExposureSetting& e
   if (exposure.mode == ExposureMode::Manual)
     m.adapting_luminance = 0.18 / exposure_scale_of_ev(exposure.ev);
   else
-    m.adapting_luminance = visible.empty() ? 1.0 : std::exp(log_sum / double(visible.size()));
+    m.adapting_luminance = adapting_n == 0 ? 1.0 : std::exp(log_sum / adapting_n);
   if (chroma_n > 0) m.adapting_white = chroma_sum * (1.0 / chroma_sum.luminance());
   m.degree = cat16_degree_of_adaptation(m.adapting_luminance);
   m.adaptation = adaptation_matrix(m.adapting_white, m.degree);

@@ -5,9 +5,11 @@
 //   luminance of the visible pixels ↦ Reinhard's key 0.18; p95: their 95th percentile ↦ 1),
 //   Reinhard's curve on luminance, sRGB (viewer/tone_map.h).
 // Perceived (default): a person in the room, adapted to what they see.
-//   1. Adaptation luminance La: the log-average luminance of the visible pixels.
-//   2. Adapting light: the mean chromaticity of the light falling on what is in view (per
-//      visible pixel the irradiance of its surface, divided by its luminance, so that a
+//   1. Adaptation luminance La: the log-average luminance of the visible pixels of the room,
+//      not of the outside (sky, sun, ground, what is seen through glazing): a person in the
+//      room adapts to the room. Only a view without any room pixel adapts to the outside.
+//   2. Adapting light: the mean chromaticity of the light falling on what is in view of the
+//      room (per pixel the irradiance of its surface, divided by its luminance, so that a
 //      bright window does not outweigh the room and surface colours do not count), and
 //      CAT16 (common/colour/colour.h) from it to D65 with CAM16's degree of adaptation D(La).
 //   3. Luminance: Ward's (1994) contrast-based scale factor, a model of the visibility of
@@ -50,6 +52,7 @@ struct ViewSample {
   Rgb radiance;         // cd/m² per channel
   Rgb light;            // the irradiance of the surface seen there (any scale); 0: use radiance
   bool surface = true;  // false for what shines by itself or through glazing (window, sky, sun)
+  bool outside = false;  // the sky, the sun, the ground or anything seen through glazing
 };
 
 struct DisplayMapping {

@@ -30,6 +30,10 @@ DisplaySun display_sun_of(const LightState& light) {
   DisplaySun s;
   s.direction = light.sun_direction;
   s.normal_lx = light.sun_normal_lx > 0 ? light.sun_tint * light.sun_normal_lx : Rgb();
+  s.sky_type = light.sky_type;
+  s.sky_diffuse_horizontal_lx = light.diffuse_horizontal_lx;
+  s.sky_tint = light.sky_tint;
+  s.ground_radiance = light.ground_radiance;
   return s;
 }
 

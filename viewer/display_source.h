@@ -22,10 +22,16 @@ enum class EvaluatorChoice { Auto, Gpu, Cpu };
 // "auto", "gpu", "cpu"; InputError otherwise.
 EvaluatorChoice parse_evaluator_choice(const std::string& name);
 
-// The direct sun the renderer adds per pixel.
+// The daylight the renderer draws per pixel: the direct sun it adds to the surfaces (shadow
+// map), and what a perspective view sees where no surface is (through a window): the CIE
+// sky, the sun's disc and the ground below the horizon (docs/viewer.md "Through the window").
 struct DisplaySun {
   Vec3 direction{0, 0, 1};  // towards the sun, world frame, unit
   Rgb normal_lx;            // illuminance per channel on a plane facing the sun; 0: no sun
+  int sky_type = 0;         // CIE 1..15; 0: no sky to draw
+  double sky_diffuse_horizontal_lx = 0;
+  Rgb sky_tint{1, 1, 1};  // luminance 1
+  Rgb ground_radiance;    // cd/m² per channel
 };
 DisplaySun display_sun_of(const LightState& light);
 
@@ -47,8 +53,9 @@ class DisplaySource {
 
 // Per patch: 0 for opaque patches; for glazing, τ times the unobstructed daylight on its
 // front (common/evaluation/evaluator.h unobstructed_irradiance), i.e. the window as if the outside
-// were uniformly bright — the viewer does not draw the sky itself. The front is the side the pane's
-// normal points to.
+// were uniformly bright: what the renderer shows where it does not draw the outside (orthographic
+// views, the unfolded room, projectors) and the glazing's illuminance. The front is the side the
+// pane's normal points to.
 std::vector<Rgb> glazing_view(const Model& tables, const SkyDome& dome, const LightState& light,
                               const MaterialState& materials);
 

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "common/base/error.h"
+#include "common/light/cie_sky.h"
 #include "viewer/smooth_corners.h"
 
 namespace ca {
@@ -16,6 +17,10 @@ namespace ca {
 namespace {
 
 constexpr unsigned kLocal = 64;
+constexpr float kOutsideAlpha = -2;
+constexpr double kSunDiscDiameterDeg =
+    0.533;  // the sun's apparent diameter (as ca-pathtrace's)  // the radiance target's alpha of
+            // sky, sun and ground pixels
 
 const char* kSmoothShader = R"(#version 450
 layout(local_size_x = 64) in;
@@ -44,9 +49,11 @@ layout(std430, binding = 0) readonly buffer B0 { float positions[]; };
 layout(std430, binding = 1) readonly buffer B1 { uint triangles[]; };
 layout(std430, binding = 2) readonly buffer B2 { vec4 values[]; };
 layout(std430, binding = 3) readonly buffer B3 { float layout_positions[]; };  // 3 corners per patch
+layout(std430, binding = 4) readonly buffer B4 { uint two_sided[]; };  // per patch: glazing
 uniform mat4 view_projection;
 uniform bool per_corner;
 uniform bool use_layout;
+uniform int kinds;  // 0: every patch; 1: opaque ones; 2: glazing
 out vec4 value;
 out vec3 world;  // the point on the model's own geometry (also under a layout), origin-relative
 flat out uint patch_id;
@@ -56,7 +63,9 @@ void main() {
   world = vec3(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u]);
   vec3 x = use_layout ? vec3(layout_positions[9u * p + 3u * k], layout_positions[9u * p + 3u * k + 1u], layout_positions[9u * p + 3u * k + 2u])
                       : world;
-  gl_Position = view_projection * vec4(x, 1.0);
+  bool glazing = two_sided[p] != 0u;
+  gl_Position = kinds == 0 || glazing == (kinds == 2) ? view_projection * vec4(x, 1.0)
+                                                      : vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume
   value = per_corner ? values[3u * p + k] : values[p];
   patch_id = p;
 }
@@ -65,7 +74,9 @@ void main() {
 // Radiance (cd/m² per channel) = radiosity / π; alpha carries the illuminance. The display
 // values come without the direct sun; it is added here per pixel: the sun's normal
 // illuminance × cos × visibility from the shadow map × the transmittance of the panes between
-// the point and the sun (the glazing map), times the patch's reflectance.
+// the point and the sun (the glazing map), times the patch's reflectance. With `window`, glazing
+// writes its transmittance instead (the renderer multiplies what lies behind by it) and its
+// illuminance.
 const char* kPatchFragment = R"(#version 450
 layout(std430, binding = 4) readonly buffer B4 { uint two_sided[]; };  // per patch: glazing
 layout(std430, binding = 5) readonly buffer B5 { vec4 surface[]; };    // ρ rgb, τ
@@ -79,6 +90,7 @@ uniform float sun_depth_per_metre;
 uniform sampler2D sun_depth;     // nearest opaque surface, window depth 0..1
 uniform sampler2D sun_tau;       // product of the transmittances of the panes in front of it
 uniform sampler2D sun_pane;      // nearest pane's depth (1: none)
+uniform bool window;
 in vec4 value;
 in vec3 world;
 flat in uint patch_id;
@@ -89,6 +101,11 @@ void main() {
   if (!gl_FrontFacing && two_sided[patch_id] == 0u) discard;
   vec3 radiosity = value.rgb;
   float lux = value.a;
+  if (window && two_sided[patch_id] != 0u) {
+    hdr = vec4(vec3(surface[patch_id].a), lux);
+    id = patch_id;
+    return;
+  }
   if (sun_on && two_sided[patch_id] == 0u) {
     vec3 n = vec3(normals[3u * patch_id], normals[3u * patch_id + 1u], normals[3u * patch_id + 2u]);
     float c = dot(n, sun_direction);
@@ -151,9 +168,48 @@ void main() {
 )";
 
 const char* kFullScreenVertex = R"(#version 450
+uniform float depth;  // clip z
 void main() {
   vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2);
-  gl_Position = vec4(p * 2.0 - 1.0, 0.0, 1.0);
+  gl_Position = vec4(p * 2.0 - 1.0, depth, 1.0);
+}
+)";
+
+// What a perspective view sees where no surface is (drawn at the far plane, where the depth is
+// still clear): the CIE general sky above the horizon (common/light/cie_sky.h, the luminance of
+// the pixel's own direction), the uniform ground below it, and the sun's disc of 0.533° with
+// radiance E_sun,n / Ω. Alpha -2 marks these pixels as the outside.
+const char* kOutsideFragment = R"(#version 450
+uniform mat4 pixel_to_world;  // inverse view-projection (origin-relative world)
+uniform vec3 eye;             // origin-relative
+uniform vec2 size;
+uniform bool sky_on;
+uniform float sky_a, sky_b, sky_c, sky_d, sky_e;  // CIE S 011 Table 1
+uniform float sky_scale;      // L_z / (f(Z_s) φ(0)), cd/m²
+uniform vec3 sky_tint;
+uniform vec3 ground;          // cd/m² per channel
+uniform vec3 sun_direction;
+uniform vec3 sun_radiance;    // cd/m² per channel in the disc; 0: no sun
+uniform float sun_chord;      // 2 sin(angular radius / 2): the disc's |d − s|
+layout(location = 0) out vec4 hdr;
+layout(location = 1) out uint id;
+const float kPi = 3.14159265358979;
+void main() {
+  vec2 ndc = gl_FragCoord.xy / size * 2.0 - 1.0;
+  vec4 far_point = pixel_to_world * vec4(ndc, 1.0, 1.0);
+  vec3 d = normalize(far_point.xyz / far_point.w - eye);
+  vec3 l = vec3(0.0);
+  if (d.z < 0.0) {
+    l = ground;
+  } else if (sky_on) {
+    float chi = acos(clamp(dot(d, sun_direction), -1.0, 1.0));
+    float gradation = 1.0 + sky_a * exp(sky_b / max(d.z, 1e-6));
+    float indicatrix = 1.0 + sky_c * (exp(sky_d * chi) - exp(sky_d * kPi / 2.0)) + sky_e * dot(d, sun_direction) * dot(d, sun_direction);
+    l = sky_tint * (sky_scale * gradation * indicatrix);
+  }
+  if (length(d - sun_direction) <= sun_chord) l += sun_radiance;
+  hdr = vec4(l, -2.0);
+  id = 0xffffffffu;
 }
 )";
 
@@ -189,7 +245,11 @@ void main() {
     return;
   }
   vec4 v = texelFetch(hdr, ivec2(p), 0);
-  if (v.a < 0.0) { colour = vec4(0.2, 0.2, 0.22, 1.0); return; }  // background
+  bool outside = v.a < -1.5;  // sky, sun or ground: a radiance without an illuminance
+  if ((v.a < 0.0 && !outside) || (outside && quantity == 2)) {
+    colour = vec4(0.2, 0.2, 0.22, 1.0);  // background
+    return;
+  }
   if (quantity == 0 && perceived) {
     vec3 c = adaptation * max(v.rgb, vec3(0.0));
     float y = dot(c, kLuminance);
@@ -260,7 +320,8 @@ struct Renderer::Impl {
   gl::Buffer two_sided;
   std::vector<std::uint32_t> glazing;  // per patch: 1 for glazing
   bool use_layout = false;
-  gl::Program smooth, patch_program, display_program, text_program, sun_program;
+  bool window_drawn = false;  // the last draw showed the outside through the glazing
+  gl::Program smooth, patch_program, display_program, text_program, sun_program, outside_program;
   gl::Buffer normals;
   // The sun's view (viewer/renderer.h): made on first use.
   static constexpr int kSunMapSize = 1024;
@@ -324,6 +385,7 @@ struct Renderer::Impl {
     display_program = gl::Program::graphics(kFullScreenVertex, kDisplayFragment);
     text_program = gl::Program::graphics(kTextVertex, kTextFragment);
     sun_program = gl::Program::graphics(kSunVertex, kSunFragment);
+    outside_program = gl::Program::graphics(kFullScreenVertex, kOutsideFragment);
     std::vector<float> nv;
     for (const Vec3& n : t.patch_normal)
       for (int k = 0; k < 3; ++k) nv.push_back(static_cast<float>(n[k]));
@@ -406,6 +468,54 @@ struct Renderer::Impl {
     CA_GL(glDisable(GL_DEPTH_TEST));
   }
 
+  // The sky, the sun's disc and the ground where the depth is still clear (kOutsideFragment).
+  void draw_outside(const DisplaySun& sun, const glm::dmat4& view_projection, const Vec3& eye,
+                    int width, int height) {
+    const gl::Program& o = outside_program;
+    const glm::mat4 inverse(glm::inverse(view_projection));
+    const glm::vec3 e(eye), s(glm::normalize(sun.direction));
+    CA_GL(glProgramUniformMatrix4fv(o.id(), o.uniform("pixel_to_world"), 1, GL_FALSE,
+                                    &inverse[0][0]));
+    CA_GL(glProgramUniform3fv(o.id(), o.uniform("eye"), 1, &e[0]));
+    CA_GL(glProgramUniform2f(o.id(), o.uniform("size"), float(width), float(height)));
+    CA_GL(glProgramUniform3fv(o.id(), o.uniform("sun_direction"), 1, &s[0]));
+    const bool sky_on =
+        sun.sky_type >= 1 && sun.sky_type <= 15 && sun.sky_diffuse_horizontal_lx > 0;
+    CA_GL(glProgramUniform1i(o.id(), o.uniform("sky_on"), sky_on ? 1 : 0));
+    if (sky_on) {
+      const CieSky sky(sun.sky_type, sun.direction,
+                       SkyScale::diffuse_horizontal_illuminance(sun.sky_diffuse_horizontal_lx));
+      const CieSkyType& t = sky.type();
+      const double sun_zenith = std::acos(std::clamp(sky.sun_direction().z, -1.0, 1.0));
+      const double scale = sky.zenith_luminance() / (t.indicatrix(sun_zenith) * t.gradation(1.0));
+      CA_GL(glProgramUniform1f(o.id(), o.uniform("sky_a"), float(t.a)));
+      CA_GL(glProgramUniform1f(o.id(), o.uniform("sky_b"), float(t.b)));
+      CA_GL(glProgramUniform1f(o.id(), o.uniform("sky_c"), float(t.c)));
+      CA_GL(glProgramUniform1f(o.id(), o.uniform("sky_d"), float(t.d)));
+      CA_GL(glProgramUniform1f(o.id(), o.uniform("sky_e"), float(t.e)));
+      CA_GL(glProgramUniform1f(o.id(), o.uniform("sky_scale"), float(scale)));
+      const glm::vec3 tint(sun.sky_tint.r, sun.sky_tint.g, sun.sky_tint.b);
+      CA_GL(glProgramUniform3fv(o.id(), o.uniform("sky_tint"), 1, &tint[0]));
+    }
+    const glm::vec3 ground(sun.ground_radiance.r, sun.ground_radiance.g, sun.ground_radiance.b);
+    CA_GL(glProgramUniform3fv(o.id(), o.uniform("ground"), 1, &ground[0]));
+    // The disc: E_sun,n / Ω, Ω = 2π (1 − cos r).
+    const double disc_radius = 0.5 * kSunDiscDiameterDeg * kDegree;
+    const Rgb disc = sun.normal_lx * (1.0 / (2 * kPi * (1 - std::cos(disc_radius))));
+    const glm::vec3 l(disc.r, disc.g, disc.b);
+    CA_GL(glProgramUniform3fv(o.id(), o.uniform("sun_radiance"), 1, &l[0]));
+    CA_GL(glProgramUniform1f(o.id(), o.uniform("sun_chord"), float(2 * std::sin(disc_radius / 2))));
+    CA_GL(glProgramUniform1f(o.id(), o.uniform("depth"), 1.0f));
+    CA_GL(glEnable(GL_DEPTH_TEST));
+    CA_GL(glDepthFunc(GL_LEQUAL));
+    CA_GL(glDepthMask(GL_FALSE));
+    o.use();
+    CA_GL(glBindVertexArray(empty_vao.id()));
+    CA_GL(glDrawArrays(GL_TRIANGLES, 0, 3));
+    CA_GL(glDepthMask(GL_TRUE));
+    CA_GL(glDepthFunc(GL_LESS));
+  }
+
   void smooth_corners() {
     const std::uint32_t n = 3 * patches;
     if (n == 0) return;
@@ -455,14 +565,17 @@ struct Renderer::Impl {
       for (int x = 0; x < target_width; x += step) {
         const std::size_t i = std::size_t(y) * target_width + x;
         const float* v = &hdr_pixels[4 * i];
-        if (v[3] < 0) continue;
+        const bool sky = v[3] < kOutsideAlpha + 0.5f;
+        if (v[3] < 0 && !sky) continue;
         ViewSample s;
         s.radiance = Rgb(v[0], v[1], v[2]);
         const bool patch = id[i] < patches;
-        // Glazing and sunlit spots do not anchor the display's white (viewer/display_model.h).
+        // Glazing, the outside and sunlit spots do not anchor the display's white; what is seen
+        // through a window or is the sky does not adapt the eye (viewer/display_model.h).
         const double ambient =
             patch ? Rgb(d[4 * id[i]], d[4 * id[i] + 1], d[4 * id[i] + 2]).luminance() / kPi : 0.0;
         s.surface = patch && !glazing[id[i]] && !(s.radiance.luminance() > 1.5 * ambient + 1e-3);
+        s.outside = sky || (window_drawn && patch && glazing[id[i]]);
         if (patch && id[i] < irradiance.size()) s.light = irradiance[id[i]];
         out.push_back(s);
       }
@@ -625,9 +738,29 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
                                   1, GL_FALSE, &vp[0][0]));
   CA_GL(glProgramUniform1i(m.patch_program.id(), m.patch_program.uniform("per_corner"),
                            smooth ? 1 : 0));
-  m.patch_program.use();
+  // A perspective view of the model's own geometry looks through its windows: the opaque
+  // patches, then the outside where nothing was drawn, then the glazing multiplies what lies
+  // behind it by its transmittance (docs/viewer.md "Through the window"). Elsewhere the
+  // glazing shows the daylight it lets through as a surface.
+  m.window_drawn = !camera.orthographic && !camera.projection && !m.use_layout;
+  CA_GL(glProgramUniform1i(pp.id(), pp.uniform("window"), m.window_drawn ? 1 : 0));
+  CA_GL(glProgramUniform1i(pp.id(), pp.uniform("kinds"), m.window_drawn ? 1 : 0));
+  pp.use();
   CA_GL(glBindVertexArray(m.empty_vao.id()));
   CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
+  if (m.window_drawn) {
+    m.draw_outside(sun, camera.view_projection(double(width) / height), camera.eye - m.origin,
+                   width, height);
+    CA_GL(glProgramUniform1i(pp.id(), pp.uniform("kinds"), 2));
+    CA_GL(glDepthMask(GL_FALSE));
+    CA_GL(glEnablei(GL_BLEND, 0));
+    CA_GL(glBlendEquationi(0, GL_FUNC_ADD));
+    CA_GL(glBlendFuncSeparatei(0, GL_DST_COLOR, GL_ZERO, GL_ONE, GL_ZERO));  // rgb·τ, alpha: lx
+    pp.use();
+    CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
+    CA_GL(glDisablei(GL_BLEND, 0));
+    CA_GL(glDepthMask(GL_TRUE));
+  }
   CA_GL(glDisable(GL_DEPTH_TEST));
 
   // The display model, from the pixels in view.
@@ -642,6 +775,7 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   const gl::Program& d = m.display_program;
   CA_GL(glBindTextureUnit(0, m.hdr->id()));
   CA_GL(glProgramUniform1i(d.id(), d.uniform("hdr"), 0));
+  CA_GL(glProgramUniform1f(d.id(), d.uniform("depth"), 0.0f));
   CA_GL(glProgramUniform1i(d.id(), d.uniform("quantity"), static_cast<int>(settings.quantity)));
   CA_GL(
       glProgramUniform1f(d.id(), d.uniform("k"), static_cast<float>(exposure_scale_of_ev(out.ev))));
@@ -709,7 +843,8 @@ std::vector<float> Renderer::read_radiance() const {
   for (int y = 0; y < m.target_height; ++y)  // GL's first row is the bottom one
     for (std::size_t x = 0; x < w; ++x) {
       const float* v = &rgba[4 * ((m.target_height - 1 - y) * w + x)];
-      for (int c = 0; c < 3; ++c) out[3 * (y * w + x) + c] = v[3] >= 0 ? v[c] : 0.0f;
+      const bool drawn = v[3] >= 0 || v[3] < kOutsideAlpha + 0.5f;
+      for (int c = 0; c < 3; ++c) out[3 * (y * w + x) + c] = drawn ? v[c] : 0.0f;
     }
   return out;
 }

@@ -70,6 +70,10 @@ LightState make_light_state(const Model& model, const SkyDome& dome, const Dayli
       light.sun_nodes.push_back(n);
   }
   light.sun_horizontal_lx = light.sun_normal_lx * std::max(0.0, light.sun_direction.z);
+  light.sky_type = daylight.sky_type;
+  light.ground_radiance =
+      (light.sky_tint * light.diffuse_horizontal_lx + light.sun_tint * light.sun_horizontal_lx) *
+      (materials.ground_reflectance / kPi);
 
   // The sun's transfer node: the ancestor of its leaf at the transfer level.
   SkyNodeId sun_transfer;
@@ -87,9 +91,7 @@ LightState make_light_state(const Model& model, const SkyDome& dome, const Dayli
         break;
       }
       case LightKind::Ground:
-        light.light_values.push_back((light.sky_tint * light.diffuse_horizontal_lx +
-                                      light.sun_tint * light.sun_horizontal_lx) *
-                                     (materials.ground_reflectance / kPi));
+        light.light_values.push_back(light.ground_radiance);
         break;
       case LightKind::Emitter:
         light.light_values.push_back(model.materials[v.ref].exitance *

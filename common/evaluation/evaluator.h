@@ -50,6 +50,8 @@ struct LightState {
   std::vector<Rgb> light_values;     // per Equations::lights
   double diffuse_horizontal_lx = 0;
   double sun_horizontal_lx = 0;
+  int sky_type = 0;     // the CIE sky (1..15) the node moments come from; 0: not given
+  Rgb ground_radiance;  // the uniform ground below the horizon, ρ_g (E_dh + E_sun,h) / π, cd/m²
 };
 
 LightState make_light_state(const Model& model, const SkyDome& dome, const Daylight& daylight,

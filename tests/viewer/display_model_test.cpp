@@ -155,6 +155,29 @@ TEST(PerceivedDisplay, OnlyWhatIsSeenCounts) {
   }
 }
 
+TEST(PerceivedDisplay, TheOutsideDoesNotAdaptTheEye) {
+  // Sky and what is seen through a window (bright, bluish) take no part in the adaptation:
+  // the room adapts as without them, in luminance and in colour. A view of the outside
+  // alone adapts to it.
+  const std::vector<ViewSample> room = room_of(kRoom, 300, daylight_rgb(3000), 3);
+  std::vector<ViewSample> with_window = room;
+  for (int i = 0; i < 2000; ++i) {
+    ViewSample sky;
+    sky.radiance = Rgb(0.7, 0.9, 1.4) * (4000.0 + i);
+    sky.surface = false;
+    sky.outside = true;
+    with_window.push_back(sky);
+  }
+  const DisplayMapping a = choose_display_mapping(DisplayMode::Perceived, {}, room);
+  const DisplayMapping b = choose_display_mapping(DisplayMode::Perceived, {}, with_window);
+  EXPECT_NEAR(b.adapting_luminance, a.adapting_luminance, 1e-9 * a.adapting_luminance);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(b.adapting_white[k], a.adapting_white[k], 1e-12);
+  const std::vector<ViewSample> sky_only(with_window.begin() + std::ptrdiff_t(room.size()),
+                                         with_window.end());
+  const DisplayMapping c = choose_display_mapping(DisplayMode::Perceived, {}, sky_only);
+  EXPECT_GT(c.adapting_luminance, 4000);
+}
+
 TEST(PhotographicDisplay, IsTheExposureAndReinhardCurve) {
   const std::vector<ViewSample> seen = room_of(kRoom, 400, Rgb(1, 1, 1));
   const DisplayMapping m =

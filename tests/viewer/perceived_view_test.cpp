@@ -41,8 +41,9 @@ struct WallPixels {
 };
 
 // The displayed colour of every pixel that shows the back wall (material "wall", facing the
-// camera).
-WallPixels back_wall(const ScreenshotRequest& r, DisplayMode mode = DisplayMode::Perceived) {
+// camera; with `any_wall`, every pixel of material "wall").
+WallPixels back_wall(const ScreenshotRequest& r, DisplayMode mode = DisplayMode::Perceived,
+                     bool any_wall = false) {
   HeadlessView headless(r.file);
   headless.evaluate(r.eval);
   const Model& m = headless.tables();
@@ -57,7 +58,7 @@ WallPixels back_wall(const ScreenshotRequest& r, DisplayMode mode = DisplayMode:
   for (std::size_t i = 0; i < info.patch_ids.size(); ++i) {
     const std::uint32_t p = info.patch_ids[i];
     if (p == RenderInfo::kNoPatch || m.materials[m.patch_material[p]].name != "wall") continue;
-    if (glm::dot(m.patch_normal[p], forward) > -0.9) continue;
+    if (!any_wall && glm::dot(m.patch_normal[p], forward) > -0.9) continue;
     const std::uint8_t* c = &image.rgba[4 * i];
     out.lab.push_back(linear_to_lab(linear_from_srgb8({c[0], c[1], c[2]})));
     out.index.push_back(i);
@@ -101,6 +102,38 @@ TEST(PerceivedView, WhiteBackWallIsDrawnLightAndNeutral) {
   // Most of the wall, not just its middle.
   const auto light = std::count_if(l.begin(), l.end(), [](double v) { return v >= 65; });
   EXPECT_GE(double(light), 0.9 * double(l.size()));
+}
+
+// Every "wall" pixel of the view from the back of the room towards the window, the sky and
+// the outside in view through the pane.
+void expect_light_walls_with_the_window_in_view(int sky, double diffuse_lx) {
+  ScreenshotRequest r = back_wall_view(test::window_room_model().string());
+  r.view.eye = Vec3(2.5, -0.4, 1.5);
+  r.view.target = Vec3(2.5, -4, 1.5);
+  r.view.fov_y_deg = 75;
+  r.eval.sky = sky;
+  r.eval.diffuse_illuminance = diffuse_lx;
+  const WallPixels walls = back_wall(r, DisplayMode::Perceived, true);
+  ASSERT_GT(walls.lab.size(), std::size_t(kWidth * kHeight / 4));
+  std::vector<double> l, c;
+  for (const Lab& x : walls.lab) {
+    l.push_back(x.l);
+    c.push_back(std::hypot(x.a, x.b));
+  }
+  const std::string what = "sky " + std::to_string(sky) + ": " + walls.display.describe();
+  EXPECT_GE(median(l), 65) << what;
+  EXPECT_LE(median(c), 10) << what;
+  const auto light = std::count_if(l.begin(), l.end(), [](double v) { return v >= 65; });
+  EXPECT_GE(double(light), 0.9 * double(l.size())) << what;
+}
+
+TEST(PerceivedView, WhiteWallsStayLightWithTheWindowInView) {
+  // What is seen through glazing does not adapt the eye (docs/viewer.md "Through the
+  // window"): the white walls around a window keep the back wall's target, under the sunny
+  // sky of the back-wall view and under a dull overcast one.
+  test::gl_context();
+  expect_light_walls_with_the_window_in_view(12, 10000);
+  expect_light_walls_with_the_window_in_view(1, 3000);
 }
 
 TEST(PerceivedView, PhotographicDisplayOfTheSameViewIsDarker) {

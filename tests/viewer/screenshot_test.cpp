@@ -27,7 +27,7 @@ struct Drawn {
   std::vector<float> radiance;  // cd/m² rgb per pixel, before the display model
 };
 
-Drawn draw_room() {
+Drawn draw_room(ViewKind kind = ViewKind::Perspective) {
   test::gl_context();
   const ModelFile file(test::window_room_model());
   Drawn d;
@@ -46,6 +46,7 @@ Drawn draw_room() {
   d.eval = evaluator.read_back();
   Renderer renderer(d.tables, evaluator);
   ViewRequest view;
+  view.kind = kind;
   view.eye = Vec3(2.5, -0.8, 2.4);  // inside, looking down towards the window
   view.target = Vec3(2.5, -3.4, 0.3);
   view.fov_y_deg = 75;
@@ -116,9 +117,11 @@ TEST(Screenshot, PixelsShowTheirPatchesInTheDisplayModel) {
   EXPECT_GT(checked, 50);
 }
 
-TEST(Screenshot, GlazingShowsTheDaylightItLetsThrough) {
-  // τ times the unobstructed daylight on the pane's front, as luminance τ·E/π.
-  const Drawn& d = room();
+TEST(Screenshot, GlazingInAnElevationShowsTheDaylightItLetsThrough) {
+  // Where the outside is not drawn (an orthographic elevation from the south): τ times the
+  // unobstructed daylight on the pane's front, as luminance τ·E/π. (Perspective views look
+  // through the pane: tests/viewer/window_view_test.cpp.)
+  static const Drawn d = draw_room(ViewKind::ElevationSouth);
   const SkyDome dome(d.tables.equations.sky_leaf_level);
   const MaterialState materials = MaterialState::defaults(d.tables);
   int checked = 0;
