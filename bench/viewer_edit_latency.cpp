@@ -4,11 +4,12 @@
 // uses on a software OpenGL); one frame without an edit per display model; and the error of
 // float accumulation on the GPU. Median of N; not a CTest test.
 //
-//   bench-viewer-latency /tmp/window-room-default.h5 [--repeats 5] [--size 640x400]
+//   bench-viewer-latency /tmp/window-room-default.h5 [--repeats 5] [--size 640x400] [--cpu-time]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 
 #include "common/base/flag_values.h"
@@ -22,12 +23,24 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// With --cpu-time: the process's CPU time (every thread, llvmpipe's included) instead of the
+// wall time; steadier than the wall time on a machine shared with other jobs.
+bool g_cpu_time = false;
+
+double now_ms() {
+  if (!g_cpu_time)
+    return std::chrono::duration<double, std::milli>(Clock::now().time_since_epoch()).count();
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
 double median_ms(int repeats, const std::function<void(int)>& run) {
   std::vector<double> t;
   for (int r = 0; r < repeats; ++r) {
-    const auto t0 = Clock::now();
+    const double t0 = now_ms();
     run(r);
-    t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    t.push_back(now_ms() - t0);
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
@@ -52,6 +65,8 @@ int main(int argc, char** argv) {
   app.add_option("file", file, "precomputed .h5 file")->required();
   app.add_option("--repeats", repeats, "runs per measurement (median)")->capture_default_str();
   app.add_option("--size", size, "image size WxH")->capture_default_str();
+  app.add_flag("--cpu-time", g_cpu_time,
+               "report the process's CPU time (all threads) instead of the wall time");
   return ca::tool_main("bench-viewer-latency", app, argc, argv, [&] {
     int width = 0, height = 0;
     ca::parse_size(size, &width, &height);
@@ -107,6 +122,11 @@ int main(int argc, char** argv) {
     const Edit edits[] = {{"material", material_edit, false},
                           {"sky type", sky_edit, true},
                           {"sun move", sun_move, true}};
+    struct Split {
+      const char* name;
+      double values_ms, render_ms;  // means over the repeats
+    };
+    std::vector<Split> cpu_split;
     for (const Edit& e : edits) {
       ca::GpuEvalTimings parts;
       const double gpu_ms = median_ms(repeats, [&](int r) {
@@ -127,12 +147,18 @@ int main(int argc, char** argv) {
         renderer.render(camera, width, height, settings);
       });
       ca::LightState light = ca::make_light_state(model, dome, day, materials);
+      double update_sum = 0, render_sum = 0;
       const double cpu_pixels_ms = median_ms(repeats, [&](int r) {
         e.apply(r);
+        const double s0 = now_ms();
         if (e.light) light = ca::make_light_state(model, dome, day, materials);
         cpu_display.update(materials, light);
+        const double s1 = now_ms();
         cpu_renderer.render(camera, width, height, settings);
+        update_sum += s1 - s0;
+        render_sum += now_ms() - s1;
       });
+      cpu_split.push_back({e.name, update_sum / repeats, render_sum / repeats});
       const double cpu_ms = median_ms(repeats, [&](int r) {
         e.apply(r);
         if (e.light) light = ca::make_light_state(model, dome, day, materials);
@@ -147,6 +173,13 @@ int main(int argc, char** argv) {
                   e.name, gpu_ms, full_ms, parts.light_ms, parts.material_ms, parts.transport_ms,
                   cpu_pixels_ms, cpu_ms, ref_ms);
     }
+
+    // Where the CPU path's time goes: the display values (light state, evaluation, the
+    // per-patch sun taken out, upload) and the drawing (the sun's maps when the sun moved,
+    // the passes, the display model from the read-back pixels, the image read back).
+    for (const Split& s : cpu_split)
+      std::printf("cpu->pixels %-9s display values %.1f ms, render %.1f ms (means)\n", s.name,
+                  s.values_ms, s.render_ms);
 
     // One frame without an edit (draw, display model from the read-back pixels, read-back of
     // the image), per display model.

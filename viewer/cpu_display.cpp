@@ -15,18 +15,32 @@ CpuDisplay::CpuDisplay(const Model& model)
 void CpuDisplay::update(const MaterialState& materials, const LightState& light) {
   evaluation_ = evaluate(model_, materials, light, options_);
   const std::vector<Rgb> through = glazing_view(model_, dome_, light, materials);
-  // The direct sun of each patch (the sky's part of direct_sky_and_sun set to 0), taken out
-  // of the display values: the renderer adds it per pixel.
-  LightState sun_only = light;
-  for (Vec3& m : sun_only.node_moment) m = Vec3(0);
+  // The direct sun of each patch (the sun's share of direct_sky_and_sun: the sky entries on
+  // the sun's node chain), taken out of the display values: the renderer adds it per pixel.
+  std::vector<char> on_sun_chain(dome_.size(), 0);
+  for (SkyNodeId n : light.sun_nodes) on_sun_chain[n.value] = 1;
+  const Rgb sun_normal = light.sun_tint * light.sun_normal_lx;
+  const ReceiverEquations& eq = model_.equations.patches;
   const std::vector<Rgb> mono = monomial_values(model_, materials);
   const std::vector<float> surface = patch_surface_values(model_, materials);
   std::vector<float> values(4 * model_.patch_count());
   parallel_for(
       model_.patch_count(), options_.threads, 256, [&](std::size_t begin, std::size_t end) {
         for (std::size_t p = begin; p < end; ++p) {
-          const Rgb sun = direct_sky_and_sun(model_.equations.patches, p, model_.patch_normal[p],
-                                             sun_only, mono);
+          Rgb sun;
+          const double cos_sun = glm::dot(model_.patch_normal[p], light.sun_direction);
+          if (light.sun_normal_lx > 0 && cos_sun > 0) {
+            double share[3] = {0, 0, 0};
+            for (std::uint64_t k = eq.sky_offsets[p]; k < eq.sky_offsets[p + 1]; ++k) {
+              const SkyTreeEntry& e = eq.sky_entries[k];
+              if (!on_sun_chain[e.node.value]) continue;
+              const Rgb& mu = mono[e.monomial];
+              share[0] += e.fraction * mu.r;
+              share[1] += e.fraction * mu.g;
+              share[2] += e.fraction * mu.b;
+            }
+            sun = Rgb(share[0], share[1], share[2]) * sun_normal * cos_sun;
+          }
           const Rgb rho(surface[4 * p], surface[4 * p + 1], surface[4 * p + 2]);
           const Rgb b = evaluation_.patch_radiosity[p] - rho * sun + through[p];
           values[4 * p] = static_cast<float>(b.r);

@@ -50,90 +50,84 @@ layout(std430, binding = 1) readonly buffer B1 { uint triangles[]; };
 layout(std430, binding = 2) readonly buffer B2 { vec4 values[]; };
 layout(std430, binding = 3) readonly buffer B3 { float layout_positions[]; };  // 3 corners per patch
 layout(std430, binding = 4) readonly buffer B4 { uint two_sided[]; };  // per patch: glazing
+layout(std430, binding = 6) readonly buffer B6 { float normals[]; };
 uniform mat4 view_projection;
 uniform bool per_corner;
 uniform bool use_layout;
-uniform int kinds;  // 0: every patch; 1: opaque ones; 2: glazing
+uniform int kinds;  // 1: the opaque patches; 2: the glazing
+uniform bool sun_on;
+uniform vec3 sun_direction;
+uniform mat4 sun_vp;        // origin-relative world → the sun's clip space
+uniform float sun_texel;    // world size of a shadow-map texel
+uniform float sun_depth_per_metre;
 out vec4 value;
-out vec3 world;  // the point on the model's own geometry (also under a layout), origin-relative
+out vec3 sun_coord;  // the point on the model's own geometry (also under a layout) in the sun's map
+flat out float sun_cos;  // 0: the sun does not reach the patch's front
 flat out uint patch_id;
 void main() {
   uint p = uint(gl_VertexID) / 3u, k = uint(gl_VertexID) % 3u;
   uint v = triangles[3u * p + k];
-  world = vec3(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u]);
+  vec3 world = vec3(positions[3u * v], positions[3u * v + 1u], positions[3u * v + 2u]);
   vec3 x = use_layout ? vec3(layout_positions[9u * p + 3u * k], layout_positions[9u * p + 3u * k + 1u], layout_positions[9u * p + 3u * k + 2u])
                       : world;
   bool glazing = two_sided[p] != 0u;
-  gl_Position = kinds == 0 || glazing == (kinds == 2) ? view_projection * vec4(x, 1.0)
-                                                      : vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume
+  gl_Position = glazing == (kinds == 2) ? view_projection * vec4(x, 1.0)
+                                        : vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume
   value = per_corner ? values[3u * p + k] : values[p];
   patch_id = p;
+  vec3 n = vec3(normals[3u * p], normals[3u * p + 1u], normals[3u * p + 2u]);
+  float c = dot(n, sun_direction);
+  sun_cos = sun_on && !glazing && c > 0.0 ? c : 0.0;
+  // Offset 1.5 texels along the normal, and a slope-scaled bias in depth (the map is
+  // orthographic: these coordinates are affine in the position, so interpolating them is exact).
+  vec4 q = sun_vp * vec4(world + n * (1.5 * sun_texel), 1.0);
+  float bias = 0.5 * sun_texel * sqrt(max(0.0, 1.0 - c * c)) / max(c, 0.05);
+  sun_coord = q.xyz / q.w * 0.5 + 0.5 - vec3(0.0, 0.0, bias * sun_depth_per_metre);
 }
 )";
 
 // Radiance (cd/m² per channel) = radiosity / π; alpha carries the illuminance. The display
 // values come without the direct sun; it is added here per pixel: the sun's normal
-// illuminance × cos × visibility from the shadow map × the transmittance of the panes between
-// the point and the sun (the glazing map), times the patch's reflectance. With `window`, glazing
+// illuminance × cos × visibility from the shadow map (2×2 percentage-closer filtering by the
+// depth comparison of a linear shadow sampler) × the transmittance of the panes between the
+// point and the sun (the glazing map), times the patch's reflectance. With `window`, glazing
 // writes its transmittance instead (the renderer multiplies what lies behind by it) and its
 // illuminance.
 const char* kPatchFragment = R"(#version 450
 layout(std430, binding = 4) readonly buffer B4 { uint two_sided[]; };  // per patch: glazing
 layout(std430, binding = 5) readonly buffer B5 { vec4 surface[]; };    // ρ rgb, τ
-layout(std430, binding = 6) readonly buffer B6 { float normals[]; };
-uniform bool sun_on;
-uniform vec3 sun_direction;
-uniform vec3 sun_lx;        // normal illuminance per channel
-uniform mat4 sun_vp;        // origin-relative world → the sun's clip space
-uniform float sun_texel;    // world size of a shadow-map texel
-uniform float sun_depth_per_metre;
-uniform sampler2D sun_depth;     // nearest opaque surface, window depth 0..1
-uniform sampler2D sun_tau;       // product of the transmittances of the panes in front of it
-uniform sampler2D sun_pane;      // nearest pane's depth (1: none)
+uniform vec3 sun_lx;                 // normal illuminance per channel
+uniform sampler2DShadow sun_depth;   // nearest opaque surface, window depth 0..1
+uniform sampler2D sun_tau;           // product of the transmittances of the panes in front of it
+uniform sampler2D sun_pane;          // nearest pane's depth (1: none)
 uniform bool window;
 in vec4 value;
-in vec3 world;
+in vec3 sun_coord;
+flat in float sun_cos;
 flat in uint patch_id;
 layout(location = 0) out vec4 hdr;
 layout(location = 1) out uint id;
 const vec3 kLuminance = vec3(0.2126, 0.7152, 0.0722);
 void main() {
-  if (!gl_FrontFacing && two_sided[patch_id] == 0u) discard;
   vec3 radiosity = value.rgb;
   float lux = value.a;
+  id = patch_id;
   if (window && two_sided[patch_id] != 0u) {
     hdr = vec4(vec3(surface[patch_id].a), lux);
-    id = patch_id;
     return;
   }
-  if (sun_on && two_sided[patch_id] == 0u) {
-    vec3 n = vec3(normals[3u * patch_id], normals[3u * patch_id + 1u], normals[3u * patch_id + 2u]);
-    float c = dot(n, sun_direction);
-    if (c > 0.0) {
-      vec4 q = sun_vp * vec4(world + n * (1.5 * sun_texel), 1.0);
-      vec3 u = q.xyz / q.w * 0.5 + 0.5;
-      vec2 size = vec2(textureSize(sun_depth, 0));
-      float bias = 0.5 * sun_texel * sqrt(max(0.0, 1.0 - c * c)) / max(c, 0.05);
-      // 2×2 percentage-closer filtering.
-      float lit = 0.0;
-      vec2 base = u.xy * size - 0.5;
-      vec2 f = fract(base);
-      ivec2 b = ivec2(floor(base));
-      for (int dy = 0; dy < 2; ++dy)
-        for (int dx = 0; dx < 2; ++dx) {
-          ivec2 t = clamp(b + ivec2(dx, dy), ivec2(0), ivec2(size) - 1);
-          float w = (dx == 0 ? 1.0 - f.x : f.x) * (dy == 0 ? 1.0 - f.y : f.y);
-          lit += w * (u.z - bias * sun_depth_per_metre <= texelFetch(sun_depth, t, 0).r ? 1.0 : 0.0);
-        }
-      ivec2 t = clamp(ivec2(u.xy * size), ivec2(0), ivec2(size) - 1);
-      float tau = u.z > texelFetch(sun_pane, t, 0).r ? texelFetch(sun_tau, t, 0).r : 1.0;
-      vec3 e = sun_lx * (c * lit * tau);
+  if (sun_cos > 0.0) {
+    float lit = texture(sun_depth, sun_coord);
+    if (lit > 0.0) {
+      ivec2 size = textureSize(sun_pane, 0);
+      ivec2 t = clamp(ivec2(sun_coord.xy * vec2(size)), ivec2(0), size - 1);
+      float tau = sun_coord.z > texelFetch(sun_pane, t, 0).r ? texelFetch(sun_tau, t, 0).r : 1.0;
+      vec3 e = sun_lx * (sun_cos * lit * tau);
       radiosity += surface[patch_id].rgb * e;
       lux += dot(e, kLuminance);
     }
   }
   hdr = vec4(radiosity / 3.14159265358979, lux);
-  id = patch_id;
 }
 )";
 
@@ -154,6 +148,10 @@ void main() {
                                         : vec4(2.0, 2.0, 2.0, 1.0);  // outside the clip volume
   patch_id = p;
 }
+)";
+
+const char* kDepthOnlyFragment = R"(#version 450
+void main() {}
 )";
 
 const char* kSunFragment = R"(#version 450
@@ -322,6 +320,7 @@ struct Renderer::Impl {
   bool use_layout = false;
   bool window_drawn = false;  // the last draw showed the outside through the glazing
   gl::Program smooth, patch_program, display_program, text_program, sun_program, outside_program;
+  gl::Program sun_depth_program;  // the sun's opaque pass: depth only
   gl::Buffer normals;
   // The sun's view (viewer/renderer.h): made on first use.
   static constexpr int kSunMapSize = 1024;
@@ -385,6 +384,7 @@ struct Renderer::Impl {
     display_program = gl::Program::graphics(kFullScreenVertex, kDisplayFragment);
     text_program = gl::Program::graphics(kTextVertex, kTextFragment);
     sun_program = gl::Program::graphics(kSunVertex, kSunFragment);
+    sun_depth_program = gl::Program::graphics(kSunVertex, kDepthOnlyFragment);
     outside_program = gl::Program::graphics(kFullScreenVertex, kOutsideFragment);
     std::vector<float> nv;
     for (const Vec3& n : t.patch_normal)
@@ -419,6 +419,15 @@ struct Renderer::Impl {
     if (!sun_depth) {
       const int n = kSunMapSize;
       sun_depth = std::make_unique<gl::Texture2D>(GL_DEPTH_COMPONENT32F, n, n);
+      // Sampled as a shadow map: the comparison with the reference depth, then bilinear
+      // weights of the four nearest results (2×2 percentage-closer filtering).
+      CA_GL(
+          glTextureParameteri(sun_depth->id(), GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE));
+      CA_GL(glTextureParameteri(sun_depth->id(), GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL));
+      CA_GL(glTextureParameteri(sun_depth->id(), GL_TEXTURE_MIN_FILTER, GL_LINEAR));
+      CA_GL(glTextureParameteri(sun_depth->id(), GL_TEXTURE_MAG_FILTER, GL_LINEAR));
+      CA_GL(glTextureParameteri(sun_depth->id(), GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE));
+      CA_GL(glTextureParameteri(sun_depth->id(), GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE));
       sun_tau = std::make_unique<gl::Texture2D>(GL_R32F, n, n);
       sun_pane = std::make_unique<gl::Texture2D>(GL_R32F, n, n);
       sun_opaque_fbo = std::make_unique<gl::Framebuffer>();
@@ -437,9 +446,8 @@ struct Renderer::Impl {
     triangles.bind_storage(1);
     two_sided.bind_storage(4);
     evaluator.patch_surface().bind_storage(5);
-    CA_GL(glProgramUniformMatrix4fv(sun_program.id(), sun_program.uniform("sun_vp"), 1, GL_FALSE,
-                                    &sun_vp[0][0]));
-    sun_program.use();
+    for (const gl::Program* p : {&sun_depth_program, &sun_program})
+      CA_GL(glProgramUniformMatrix4fv(p->id(), p->uniform("sun_vp"), 1, GL_FALSE, &sun_vp[0][0]));
     CA_GL(glBindVertexArray(empty_vao.id()));
     CA_GL(glViewport(0, 0, kSunMapSize, kSunMapSize));
     CA_GL(glDisable(GL_CULL_FACE));
@@ -450,7 +458,8 @@ struct Renderer::Impl {
     CA_GL(glClearNamedFramebufferfv(sun_opaque_fbo->id(), GL_DEPTH, 0, &far_depth));
     CA_GL(glDepthFunc(GL_LESS));
     CA_GL(glDepthMask(GL_TRUE));
-    CA_GL(glProgramUniform1i(sun_program.id(), sun_program.uniform("glazing_pass"), 0));
+    CA_GL(glProgramUniform1i(sun_depth_program.id(), sun_depth_program.uniform("glazing_pass"), 0));
+    sun_depth_program.use();
     CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * patches)));
     // Glazing in front of it: τ multiplied, the nearest depth kept.
     CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, sun_glazing_fbo->id()));
@@ -462,6 +471,7 @@ struct Renderer::Impl {
     CA_GL(glBlendFunci(0, GL_DST_COLOR, GL_ZERO));
     CA_GL(glBlendEquationi(1, GL_MIN));
     CA_GL(glProgramUniform1i(sun_program.id(), sun_program.uniform("glazing_pass"), 1));
+    sun_program.use();
     CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * patches)));
     CA_GL(glDisable(GL_BLEND));
     CA_GL(glDepthMask(GL_TRUE));
@@ -543,17 +553,42 @@ struct Renderer::Impl {
     return v;
   }
 
-  // The radiance (cd/m² per channel) of the drawn pixels of the last pass 1, every pixel
-  // or a regular subsample of at most ~65,000.
   // The drawn pixels of the last pass 1 (every pixel, or a regular subsample of at most
-  // ~65,000): radiance and, with `with_light`, the irradiance of the patch drawn there.
-  std::vector<ViewSample> visible_samples(bool with_light) const {
-    const std::vector<float> hdr_pixels = read_hdr();
-    const std::size_t n = std::size_t(target_width) * target_height;
-    const int step =
-        std::max(1, static_cast<int>(std::sqrt(double(n) / 65536.0)) + (n > 65536 ? 1 : 0));
+  // kMaxSamples, taken on the GPU by a nearest-pixel blit so that only it is read back):
+  // radiance and, with `with_light`, the irradiance of the patch drawn there.
+  static constexpr std::size_t kMaxSamples = 16384;
+  int sample_width = 0, sample_height = 0;
+  std::unique_ptr<gl::Texture2D> sample_hdr, sample_ids;
+  std::unique_ptr<gl::Framebuffer> sample_hdr_fbo, sample_ids_fbo;
+  std::vector<ViewSample> visible_samples(bool with_light) {
+    const std::size_t all = std::size_t(target_width) * target_height;
+    const int step = static_cast<int>(std::ceil(std::sqrt(double(all) / double(kMaxSamples))));
+    const int w = std::max(1, target_width / step), h = std::max(1, target_height / step);
+    if (w != sample_width || h != sample_height || !sample_hdr) {
+      sample_hdr = std::make_unique<gl::Texture2D>(GL_RGBA32F, w, h);
+      sample_ids = std::make_unique<gl::Texture2D>(GL_R32UI, w, h);
+      sample_hdr_fbo = std::make_unique<gl::Framebuffer>();
+      sample_hdr_fbo->attach(GL_COLOR_ATTACHMENT0, *sample_hdr);
+      sample_hdr_fbo->check_complete();
+      sample_ids_fbo = std::make_unique<gl::Framebuffer>();
+      sample_ids_fbo->attach(GL_COLOR_ATTACHMENT0, *sample_ids);
+      sample_ids_fbo->check_complete();
+      sample_width = w;
+      sample_height = h;
+    }
+    CA_GL(glNamedFramebufferReadBuffer(scene_fbo->id(), GL_COLOR_ATTACHMENT0));
+    CA_GL(glBlitNamedFramebuffer(scene_fbo->id(), sample_hdr_fbo->id(), 0, 0, target_width,
+                                 target_height, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST));
+    CA_GL(glNamedFramebufferReadBuffer(scene_fbo->id(), GL_COLOR_ATTACHMENT1));
+    CA_GL(glBlitNamedFramebuffer(scene_fbo->id(), sample_ids_fbo->id(), 0, 0, target_width,
+                                 target_height, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST));
+    CA_GL(glNamedFramebufferReadBuffer(scene_fbo->id(), GL_COLOR_ATTACHMENT0));
+    const std::size_t n = std::size_t(w) * h;
+    std::vector<float> hdr_pixels(4 * n);
     std::vector<std::uint32_t> id(n);
-    CA_GL(glGetTextureImage(ids->id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT,
+    CA_GL(glGetTextureImage(sample_hdr->id(), 0, GL_RGBA, GL_FLOAT,
+                            static_cast<GLsizei>(hdr_pixels.size() * 4), hdr_pixels.data()));
+    CA_GL(glGetTextureImage(sample_ids->id(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT,
                             static_cast<GLsizei>(n * 4), id.data()));
     const std::vector<Rgb> irradiance =
         with_light ? evaluator.patch_irradiance() : std::vector<Rgb>();
@@ -561,24 +596,23 @@ struct Renderer::Impl {
     std::vector<float> d(4 * std::size_t{patches});
     if (patches > 0) evaluator.patch_display().download(0, d.size() * 4, d.data());
     std::vector<ViewSample> out;
-    for (int y = 0; y < target_height; y += step)
-      for (int x = 0; x < target_width; x += step) {
-        const std::size_t i = std::size_t(y) * target_width + x;
-        const float* v = &hdr_pixels[4 * i];
-        const bool sky = v[3] < kOutsideAlpha + 0.5f;
-        if (v[3] < 0 && !sky) continue;
-        ViewSample s;
-        s.radiance = Rgb(v[0], v[1], v[2]);
-        const bool patch = id[i] < patches;
-        // Glazing, the outside and sunlit spots do not anchor the display's white; what is seen
-        // through a window or is the sky does not adapt the eye (viewer/display_model.h).
-        const double ambient =
-            patch ? Rgb(d[4 * id[i]], d[4 * id[i] + 1], d[4 * id[i] + 2]).luminance() / kPi : 0.0;
-        s.surface = patch && !glazing[id[i]] && !(s.radiance.luminance() > 1.5 * ambient + 1e-3);
-        s.outside = sky || (window_drawn && patch && glazing[id[i]]);
-        if (patch && id[i] < irradiance.size()) s.light = irradiance[id[i]];
-        out.push_back(s);
-      }
+    out.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const float* v = &hdr_pixels[4 * i];
+      const bool sky = v[3] < kOutsideAlpha + 0.5f;
+      if (v[3] < 0 && !sky) continue;
+      ViewSample s;
+      s.radiance = Rgb(v[0], v[1], v[2]);
+      const bool patch = id[i] < patches;
+      // Glazing, the outside and sunlit spots do not anchor the display's white; what is seen
+      // through a window or is the sky does not adapt the eye (viewer/display_model.h).
+      const double ambient =
+          patch ? Rgb(d[4 * id[i]], d[4 * id[i] + 1], d[4 * id[i] + 2]).luminance() / kPi : 0.0;
+      s.surface = patch && !glazing[id[i]] && !(s.radiance.luminance() > 1.5 * ambient + 1e-3);
+      s.outside = sky || (window_drawn && patch && glazing[id[i]]);
+      if (patch && id[i] < irradiance.size()) s.light = irradiance[id[i]];
+      out.push_back(s);
+    }
     return out;
   }
 
@@ -668,13 +702,13 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   const bool smooth = settings.shading == Shading::Smooth;
   if (smooth) m.smooth_corners();
 
-  // Exposure or false-colour scale, from the patches.
+  // The false-colour scale, from the patches.
   RenderInfo local;
   RenderInfo& out = info ? *info : local;
   const bool false_colour = settings.quantity != DisplayQuantity::Colour;
-  const std::vector<double> values =
-      m.patch_values(settings.quantity == DisplayQuantity::FalseIlluminance);
   if (false_colour) {
+    const std::vector<double> values =
+        m.patch_values(settings.quantity == DisplayQuantity::FalseIlluminance);
     false_colour_range(values, m.tables.patch_area, &out.false_lo, &out.false_hi);
     if (settings.false_lo) out.false_lo = *settings.false_lo;
     if (settings.false_hi) out.false_hi = *settings.false_hi;
@@ -699,12 +733,12 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   CA_GL(glClearNamedFramebufferfv(scene.id(), GL_DEPTH, 0, &far_depth));
   CA_GL(glEnable(GL_DEPTH_TEST));
   CA_GL(glDepthFunc(GL_LESS));
-  // Patches are counter-clockwise seen from their front; the back of a wall is not drawn
-  // (the fragment shader drops it), so the plan looks through the ceiling and an elevation
-  // through nothing that faces away. Glazing is seen from both sides: a window can be
-  // picked and judged from inside.
-  CA_GL(glDisable(GL_CULL_FACE));
+  // Patches are counter-clockwise seen from their front; the back of an opaque patch is not
+  // drawn (culled), so the plan looks through the ceiling and an elevation through nothing
+  // that faces away. Glazing is seen from both sides: a window can be picked and judged from
+  // inside.
   CA_GL(glFrontFace(GL_CCW));
+  CA_GL(glCullFace(GL_BACK));
   m.positions.bind_storage(0);
   m.triangles.bind_storage(1);
   (smooth ? m.corners : m.evaluator.patch_display()).bind_storage(2);
@@ -744,23 +778,25 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   // glazing shows the daylight it lets through as a surface.
   m.window_drawn = !camera.orthographic && !camera.projection && !m.use_layout;
   CA_GL(glProgramUniform1i(pp.id(), pp.uniform("window"), m.window_drawn ? 1 : 0));
-  CA_GL(glProgramUniform1i(pp.id(), pp.uniform("kinds"), m.window_drawn ? 1 : 0));
+  CA_GL(glProgramUniform1i(pp.id(), pp.uniform("kinds"), 1));
   pp.use();
   CA_GL(glBindVertexArray(m.empty_vao.id()));
+  CA_GL(glEnable(GL_CULL_FACE));
   CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
+  CA_GL(glDisable(GL_CULL_FACE));
   if (m.window_drawn) {
     m.draw_outside(sun, camera.view_projection(double(width) / height), camera.eye - m.origin,
                    width, height);
-    CA_GL(glProgramUniform1i(pp.id(), pp.uniform("kinds"), 2));
     CA_GL(glDepthMask(GL_FALSE));
     CA_GL(glEnablei(GL_BLEND, 0));
     CA_GL(glBlendEquationi(0, GL_FUNC_ADD));
     CA_GL(glBlendFuncSeparatei(0, GL_DST_COLOR, GL_ZERO, GL_ONE, GL_ZERO));  // rgb·τ, alpha: lx
-    pp.use();
-    CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
-    CA_GL(glDisablei(GL_BLEND, 0));
-    CA_GL(glDepthMask(GL_TRUE));
   }
+  CA_GL(glProgramUniform1i(pp.id(), pp.uniform("kinds"), 2));
+  pp.use();
+  CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
+  CA_GL(glDisablei(GL_BLEND, 0));
+  CA_GL(glDepthMask(GL_TRUE));
   CA_GL(glDisable(GL_DEPTH_TEST));
 
   // The display model, from the pixels in view.
