@@ -39,3 +39,19 @@ if(CA_BUILD_TESTS)
   set_tests_properties(bench.TruthQuickRuns PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION
     "\\| cornell-box \\| CIE 12 \\+ sun \\| draft \\| [0-9]+ .*\\| cornell-box \\| lamps only \\| draft \\|.*per material, mean / median: floor [-+][0-9.]+ / [-+][0-9.]+ %.*probe detail: [1-9][0-9]* probes written")
 endif()
+
+# The viewer's HDR picture against ca-pathtrace (docs/viewer.md, "The picture against the path
+# tracer").
+add_executable(bench-viewer-truth viewer_truth.cpp viewer_truth_compare.cpp)
+target_link_libraries(bench-viewer-truth PRIVATE ca_viewer ca_pathtrace ca_precompute ca_warnings
+  CLI11::CLI11)
+if(CA_BUILD_TESTS)
+  # Smoke test, not the measurement: the tests' draft model, a tiny image, few samples.
+  add_test(NAME bench.ViewerTruthQuickRuns
+    COMMAND $<TARGET_FILE:bench-viewer-truth> ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
+            ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --times 13:00 --size 80x50
+            --pixel-samples 8 --threads 2)
+  set_tests_properties(bench.ViewerTruthQuickRuns PROPERTIES TIMEOUT 120
+    FIXTURES_REQUIRED viewer_model ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+    "\\| 13:00 \\| [0-9.]+°, [0-9.]+° \\| [1-9][0-9]* \\| [0-9.]+ % \\| [0-9.]+ % \\| [1-9][0-9]* \\|")
+endif()

@@ -1,0 +1,42 @@
+// The viewer's HDR picture against ca-pathtrace's image of the same camera (docs/viewer.md,
+// "The picture against the path tracer"): per-pixel luminance error and where the sun
+// patch's edge lies in each.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace ca {
+
+// Which pixels a comparison takes, per pixel (row-major, top row first).
+enum class PixelClass : std::uint8_t {
+  Skip,     // nothing drawn, the sun's disc (not drawn by the path tracer) or its rim
+  Room,     // an opaque surface
+  Outside,  // seen through glazing or the open sky
+};
+
+struct LuminanceError {
+  std::size_t pixels = 0;
+  double median = 0, p95 = 0;  // of |L_viewer − L_truth| / L_truth
+};
+
+// Over the pixels of `which` class where the truth is > 0.
+LuminanceError luminance_error(const std::vector<double>& viewer, const std::vector<double>& truth,
+                               const std::vector<PixelClass>& classes, PixelClass which);
+
+struct EdgeOffset {
+  std::size_t edge_pixels = 0;  // on the viewer's sun-patch edge
+  double median = 0, p95 = 0;   // distance (pixels) to the truth's edge
+  double threshold_cdm2 = 0;    // lit above it
+};
+
+// The sun patch on the pixels of `floor` (true: the floor is seen there): lit where the
+// luminance exceeds the geometric mean of the floor's 5th and 99th percentile in the viewer's
+// picture (the same threshold for both), the truth first smoothed 3×3 over floor pixels
+// against its sampling noise. The edge is a lit floor pixel next to an unlit floor pixel.
+// Empty (0 edge pixels) where the viewer shows no edge.
+EdgeOffset sun_patch_edge_offset(const std::vector<double>& viewer,
+                                 const std::vector<double>& truth, const std::vector<bool>& floor,
+                                 int width, int height);
+
+}  // namespace ca
