@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "bench/viewer_truth_compare.h"
+#include "common/base/error.h"
 #include "common/base/flag_values.h"
 #include "common/base/tool_main.h"
 #include "common/file/hdr_image.h"
@@ -104,6 +105,9 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "path tracer threads (0: all)")->capture_default_str();
   app.add_option("--out-dir", out_dir,
                  "also write the images there (viewer-HH-MM.hdr, truth-HH-MM.hdr)");
+  bool reuse = false;
+  app.add_flag("--reuse-truth", reuse,
+               "take the path tracer's images from --out-dir where they are (same flags!)");
   return ca::tool_main("bench-viewer-truth", app, argc, argv, [&] {
     int width = 0, height = 0;
     ca::parse_size(size, &width, &height);
@@ -146,10 +150,14 @@ int main(int argc, char** argv) {
         v.rgb = viewer_rgb;
         ca::write_hdr_image(v, work / ("viewer-" + stem + ".hdr"), "--out-dir");
       }
-      const ca::HdrImage a = trace(scene, eval, eye, at, fov, size, samples, 1, threads,
-                                   work / ("truth-" + stem + ".hdr"));
-      const ca::HdrImage b = trace(scene, eval, eye, at, fov, size, samples, 2, threads,
-                                   work / ("truth-" + stem + "-seed2.hdr"));
+      auto truth = [&](std::uint64_t seed, const std::filesystem::path& path) {
+        if (reuse && std::filesystem::exists(path)) return ca::read_rgbe(path);
+        return trace(scene, eval, eye, at, fov, size, samples, seed, threads, path);
+      };
+      const ca::HdrImage a = truth(1, work / ("truth-" + stem + ".hdr"));
+      const ca::HdrImage b = truth(2, work / ("truth-" + stem + "-seed2.hdr"));
+      if (a.width != width || a.height != height || b.width != width || b.height != height)
+        throw ca::InputError("--reuse-truth: the images in " + work.string() + " are not " + size);
       std::vector<float> mean(a.rgb.size());
       for (std::size_t i = 0; i < mean.size(); ++i) mean[i] = 0.5f * (a.rgb[i] + b.rgb[i]);
       const std::vector<double> lv = luminance(viewer_rgb), lt = luminance(mean),

@@ -25,6 +25,8 @@ std::vector<std::pair<int, int>> edge(const std::vector<bool>& lit, const std::v
     for (int x = 0; x < width; ++x) {
       const std::size_t i = std::size_t(y) * width + x;
       if (!floor[i] || !lit[i]) continue;
+      // Within 2 pixels of the picture's border an edge along it cannot be placed.
+      if (x < 2 || y < 2 || x >= width - 2 || y >= height - 2) continue;
       const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
       for (int k = 0; k < 4; ++k) {
         const int u = x + dx[k], v = y + dy[k];
@@ -67,7 +69,24 @@ EdgeOffset sun_patch_edge_offset(const std::vector<double>& viewer,
   for (std::size_t i = 0; i < n; ++i)
     if (floor[i] && viewer[i] > 0) on_floor.push_back(viewer[i]);
   if (on_floor.empty()) return out;
-  out.threshold_cdm2 = std::sqrt(quantile(on_floor, 0.05) * quantile(on_floor, 0.99));
+  // Two classes in log luminance (isodata): the threshold midway between the mean logs of the
+  // pixels below and above it, from the geometric mean of the 5th and 99th percentile.
+  double t = 0.5 * (std::log(quantile(on_floor, 0.05)) + std::log(quantile(on_floor, 0.99)));
+  for (int round = 0; round < 50; ++round) {
+    double lo = 0, hi = 0;
+    std::size_t nlo = 0, nhi = 0;
+    for (double v : on_floor)
+      if (std::log(v) > t) {
+        hi += std::log(v);
+        ++nhi;
+      } else {
+        lo += std::log(v);
+        ++nlo;
+      }
+    if (nlo == 0 || nhi == 0) break;
+    t = 0.5 * (lo / double(nlo) + hi / double(nhi));
+  }
+  out.threshold_cdm2 = std::exp(t);
   // The truth smoothed 3×3 over the floor.
   std::vector<double> smooth(n, 0);
   for (int y = 0; y < height; ++y)

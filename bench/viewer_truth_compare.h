@@ -31,9 +31,11 @@ struct EdgeOffset {
 };
 
 // The sun patch on the pixels of `floor` (true: the floor is seen there): lit where the
-// luminance exceeds the geometric mean of the floor's 5th and 99th percentile in the viewer's
-// picture (the same threshold for both), the truth first smoothed 3×3 over floor pixels
-// against its sampling noise. The edge is a lit floor pixel next to an unlit floor pixel.
+// luminance exceeds a threshold that splits the viewer's floor pixels into two classes in log
+// luminance (isodata: midway between the classes' mean logs; the same threshold for both
+// pictures), the truth first smoothed 3×3 over floor pixels against its sampling noise. Edge
+// pixels within 2 pixels of the picture's border are left out (an edge along the border has no
+// counterpart to be found). The edge is a lit floor pixel next to an unlit floor pixel.
 // Empty (0 edge pixels) where the viewer shows no edge.
 EdgeOffset sun_patch_edge_offset(const std::vector<double>& viewer,
                                  const std::vector<double>& truth, const std::vector<bool>& floor,

@@ -323,7 +323,7 @@ struct Renderer::Impl {
   gl::Program sun_depth_program;  // the sun's opaque pass: depth only
   gl::Buffer normals;
   // The sun's view (viewer/renderer.h): made on first use.
-  static constexpr int kSunMapSize = 1024;
+  static constexpr int kSunMapSize = 768;
   std::unique_ptr<gl::Texture2D> sun_depth, sun_tau, sun_pane;
   std::unique_ptr<gl::Framebuffer> sun_opaque_fbo, sun_glazing_fbo;
   double radius = 1;  // of the model's bounding sphere about the origin
