@@ -2,7 +2,9 @@
 // area-weighted average of the patches around that vertex with the same material and a
 // normal within 30°, so creases stay sharp) or flat per patch; then exposure, the tone
 // curve and sRGB (viewer/tone_map.h), or false colour of luminance or illuminance with a
-// legend bar drawn into the image. Works in any current GL 4.5 context (headless EGL here,
+// legend bar drawn into the image. Perspective views look through the glazing at the CIE sky,
+// the sun's disc and the ground, times the panes' transmittance, and add the direct sun per
+// pixel (docs/viewer.md "Through the window", "Direct sun per pixel"). Works in any current GL 4.5 context (headless EGL here,
 // a GLFW window later); draws into its own framebuffers and hands back the pixels.
 #pragma once
 
@@ -71,7 +73,8 @@ class Renderer {
             RenderInfo* info);
   Image read_image() const;  // of the last draw
   // The linear radiance (cd/m² per channel) of the last draw before any display mapping,
-  // r, g, b per pixel, top row first; 0 where no patch was drawn.
+  // r, g, b per pixel, top row first; in perspective views the sky, sun or ground where no
+  // patch was drawn (and τ × that through glazing), elsewhere 0 where no patch was drawn.
   std::vector<float> read_radiance() const;
   std::vector<std::uint32_t> read_patch_ids() const;  // per pixel, top row first
   std::uint32_t patch_at(int x, int y) const;  // pixel from the top left; kNoPatch where none
