@@ -134,6 +134,7 @@ add_executable(viewer_tests
   viewer/colour_card_test.cpp
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp
+  viewer/window_view_test.cpp
   viewer/projector_radiometry_cli_test.cpp  # last: its headless runs end the EGL contexts
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
