@@ -8,6 +8,8 @@
 #   -t THREADS CA_THREADS  threads per rank (default: cores / ranks per node)
 #   -H FILE    CA_HOSTFILE mpirun hostfile (optional)
 #   -b BINARY  CA_PRECOMPUTE  ca-precompute binary (default: build/precompute/ca-precompute)
+#   -c DIR     CA_CHECKPOINT  checkpoint folder (default: OUTPUT.checkpoint; the same command
+#              after a kill resumes from it, docs/distributed.md "Checkpoints"; - for none)
 #   -d         dry run: print the command, run nothing
 # Extra arguments after -- go to ca-precompute (e.g. -- --bounces 5).
 # Exit status: ca-precompute's (non-zero on any failure; no complete file is left then).
@@ -16,11 +18,13 @@ here=$(cd "$(dirname "$0")" && pwd)
 scene=${CA_SCENE:-} output=${CA_OUTPUT:-} preset=${CA_PRESET:-default} tasks=${CA_TASKS:-2}
 threads=${CA_THREADS:-} hostfile=${CA_HOSTFILE:-}
 binary=${CA_PRECOMPUTE:-$here/../build/precompute/ca-precompute} dry=0
-while getopts "s:o:p:n:t:H:b:dh" opt; do
+checkpoint=${CA_CHECKPOINT:-}
+while getopts "s:o:p:n:t:H:b:c:dh" opt; do
   case $opt in
     s) scene=$OPTARG ;; o) output=$OPTARG ;; p) preset=$OPTARG ;; n) tasks=$OPTARG ;;
     t) threads=$OPTARG ;; H) hostfile=$OPTARG ;; b) binary=$OPTARG ;; d) dry=1 ;;
-    h) sed -n '2,15p' "$0"; exit 0 ;;
+    c) checkpoint=$OPTARG ;;
+    h) sed -n '2,17p' "$0"; exit 0 ;;
     *) exit 2 ;;
   esac
 done
@@ -35,6 +39,7 @@ cmd=(mpirun -n "$tasks")
 [ "$(id -u)" = 0 ] && cmd+=(--allow-run-as-root)
 cmd+=("$binary" "$scene" --preset "$preset" -o "$output" --report "$output.report.json")
 [ -n "$threads" ] && cmd+=(--threads "$threads")
+[ "$checkpoint" = - ] || cmd+=(--checkpoint "${checkpoint:-$output.checkpoint}")
 cmd+=("$@")
 log=$output.log
 if [ "$dry" = 1 ]; then

@@ -8,6 +8,8 @@ add_library(ca_precompute STATIC
   openings.cpp
   portal_culling.cpp
   symbolic_exchange.cpp
+  checkpoint.cpp
+  stop_signal.cpp
   precompute.cpp
   distribution.cpp
   mpi_exchange.cpp

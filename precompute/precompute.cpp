@@ -14,13 +14,16 @@
 #include <unordered_map>
 
 #include "common/base/error.h"
+#include "common/base/parallel.h"
 #include "common/light/sky_dome.h"
+#include "precompute/checkpoint.h"
 #include "precompute/direct_light.h"
 #include "precompute/distribution.h"
 #include "precompute/form_factors.h"
 #include "precompute/mpi_exchange.h"
 #include "precompute/progress.h"
 #include "precompute/ray_scene.h"
+#include "precompute/stop_signal.h"
 #include "precompute/symbolic_exchange.h"
 
 namespace ca {
@@ -169,6 +172,10 @@ std::string scene_inputs_hash(const Scene& scene) {
   return buf;
 }
 
+nlohmann::json run_inputs(const Scene& scene, const PrecomputeSettings& settings) {
+  return {{"scene_hash", scene_inputs_hash(scene)}, {"settings", settings.to_json()}};
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -310,22 +317,6 @@ std::vector<double> light_scales(const LightLayout& layout, const SkyDome& dome,
 
 std::array<double, 3> gray3(double v) { return {v, v, v}; }
 
-// Runs body(i) for i in [0, n) on threads, updating a progress line.
-void parallel_with_progress(std::size_t n, int threads, const std::string& stage,
-                            const std::string& unit, std::ostream* log,
-                            const std::function<void(std::size_t)>& body) {
-  Progress progress(stage, static_cast<std::int64_t>(n), unit, log);
-  std::mutex mutex;
-  std::size_t done = 0;
-  parallel_for(n, threads, 16, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) body(i);
-    std::lock_guard<std::mutex> lock(mutex);
-    done += end - begin;
-    progress.update(static_cast<std::int64_t>(done));
-  });
-  progress.finish();
-}
-
 // Above this fraction of the light's energy bound pruned away, the equations say so: each
 // term is pruned on its own, so many editable materials (light split over many monomials)
 // can drop far more than the tolerance.
@@ -434,7 +425,7 @@ Share make_share(MPI_Comm comm, const Scene& scene, const PatchMesh& mesh,
 }
 
 PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings& settings,
-                              std::ostream* log, MPI_Comm comm);
+                              std::ostream* log, MPI_Comm comm, const Checkpoint* checkpoint);
 
 // Every rank's share, stage times (wall and CPU), peak memory and exchange volume, in rank
 // order.
@@ -474,51 +465,46 @@ nlohmann::json rank_reports(const Share& share, const StageTimer& stages,
   return out;
 }
 
-}  // namespace
-
 // ---------------------------------------------------------------------------------------
-// The pipeline
+// The stages: one function each, called in order by run_pipeline. The ray stages (direct
+// light, form factors) go by blocks of receivers, which the checkpoint keeps.
 
-PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
-                                std::ostream* log) {
-  return run_pipeline(scene, settings, log, MPI_COMM_NULL);
-}
+// What every stage reads: the scene with its patches, this process's share, where to log,
+// and where the ray stages keep their blocks.
+struct Pipeline {
+  const Scene& scene;
+  const PrecomputeSettings& settings;
+  const PatchMesh& mesh;
+  const Share& share;
+  std::ostream* log;
+  const Checkpoint& checkpoint;
 
-PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
-                                std::ostream* log, MPI_Comm comm) {
-  return run_pipeline(scene, settings, rank_in(comm) == 0 ? log : nullptr, comm);
-}
-
-namespace {
-
-PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings& settings,
-                              std::ostream* log, MPI_Comm comm) {
-  settings.validate();
-  StageTimer stages;
-  stages.start();
-
-  Scene scene = input_scene;
-  if (settings.patch_size) scene.patches.size = *settings.patch_size;
-  const PatchMesh mesh = make_patches(scene);
-  stages.stop("patches");
-  if (log) *log << "patches: " << mesh.size() << "\n";
-  const Share share = make_share(comm, scene, mesh, settings);
-  if (log && share.distributed())
-    *log << "ranks: " << share.ranks << " (progress is rank 0's share: " << share.patches()
-         << " patches, " << share.sensors() << " sensors)\n";
-
-  PrecomputeResult result;
-  Model& model = result.model;
-  result.report = scene_report(scene, mesh);
-
-  // --- materials and variables
-  std::vector<std::uint32_t> patch_count(scene.materials.size(), 0);
-  std::vector<double> material_area(scene.materials.size(), 0.0);
-  for (const Patch& p : mesh.patches) {
-    ++patch_count[p.material.value];
-    material_area[p.material.value] += p.area;
+  bool is_glazing(std::size_t patch) const {
+    return scene.materials[mesh.patches[patch].material.value].kind == MaterialKind::Glazing;
   }
-  const VariableTable vars = make_variables(scene, patch_count);
+};
+
+// Patches and area of every material.
+struct MaterialCounts {
+  std::vector<std::uint32_t> patches;
+  std::vector<double> area;
+};
+
+MaterialCounts count_materials(const Scene& scene, const PatchMesh& mesh) {
+  MaterialCounts counts{std::vector<std::uint32_t>(scene.materials.size(), 0),
+                        std::vector<double>(scene.materials.size(), 0.0)};
+  for (const Patch& p : mesh.patches) {
+    ++counts.patches[p.material.value];
+    counts.area[p.material.value] += p.area;
+  }
+  return counts;
+}
+
+// The tables of the model that need no light: materials, geometry, point lights, sensors and
+// where the model comes from.
+void describe_scene(const Pipeline& pl, const MaterialCounts& counts, const VariableTable& vars,
+                    Model* model) {
+  const Scene& scene = pl.scene;
   for (std::uint32_t m = 0; m < scene.materials.size(); ++m) {
     const Material& mat = scene.materials[m];
     ModelMaterial mm;
@@ -530,114 +516,207 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     mm.exitance = mat.exitance;
     mm.reflectance_variable = vars.reflectance[m];
     mm.transmittance_variable = vars.transmittance[m];
-    mm.area_m2 = material_area[m];
-    mm.patch_count = patch_count[m];
-    model.materials.push_back(mm);
+    mm.area_m2 = counts.area[m];
+    mm.patch_count = counts.patches[m];
+    model->materials.push_back(mm);
   }
-  model.site = scene.site;
-  model.ground_reflectance = scene.ground_reflectance;
-  model.vertices = mesh.vertices;
-  for (const Patch& p : mesh.patches) {
-    model.patch_vertices.push_back({p.vertices[0].value, p.vertices[1].value, p.vertices[2].value});
-    model.patch_material.push_back(p.material.value);
-    model.patch_area.push_back(p.area);
-    model.patch_normal.push_back(p.normal);
-    model.patch_centroid.push_back(p.centroid);
+  model->site = scene.site;
+  model->ground_reflectance = scene.ground_reflectance;
+  model->vertices = pl.mesh.vertices;
+  for (const Patch& p : pl.mesh.patches) {
+    model->patch_vertices.push_back(
+        {p.vertices[0].value, p.vertices[1].value, p.vertices[2].value});
+    model->patch_material.push_back(p.material.value);
+    model->patch_area.push_back(p.area);
+    model->patch_normal.push_back(p.normal);
+    model->patch_centroid.push_back(p.centroid);
   }
   for (const PointLight& l : scene.lights) {
     const double lum = l.colour.luminance();
-    model.point_lights.push_back({l.name, l.position, l.flux_lm, lum > 0 ? l.colour / lum : Rgb(1, 1, 1)});
+    model->point_lights.push_back(
+        {l.name, l.position, l.flux_lm, lum > 0 ? l.colour / lum : Rgb(1, 1, 1)});
   }
-  for (const Sensor& s : scene.sensors) model.sensors.push_back({s.name, s.position, s.normal});
-  model.scene_file = scene.scene_file.string();
-  model.scene_hash = scene_inputs_hash(scene);
-  model.settings_json = settings.to_json().dump();
+  for (const Sensor& s : scene.sensors) model->sensors.push_back({s.name, s.position, s.normal});
+  model->scene_file = scene.scene_file.string();
+  model->scene_hash = scene_inputs_hash(scene);
+  model->settings_json = pl.settings.to_json().dump();
+}
 
-  // --- lights
-  const SkyDome dome(settings.sky_level);
+LightLayout make_light_layout(const Scene& scene, const PrecomputeSettings& settings,
+                              const MaterialCounts& counts) {
   LightLayout layout;
   layout.transfer_level = settings.transfer_level;
   layout.transfer_nodes = SkyDome::level_size(settings.transfer_level);
   layout.ground = layout.transfer_nodes;
   layout.emitter_of_material.assign(scene.materials.size(), -1);
   for (std::uint32_t m = 0; m < scene.materials.size(); ++m) {
-    if (scene.materials[m].kind == MaterialKind::Emitter && patch_count[m] > 0) {
+    if (scene.materials[m].kind == MaterialKind::Emitter && counts.patches[m] > 0) {
       layout.emitter_of_material[m] = static_cast<int>(layout.emitter_materials.size());
       layout.emitter_materials.push_back(MaterialId(m));
     }
   }
   layout.first_point = layout.ground + 1 + static_cast<std::uint32_t>(layout.emitter_materials.size());
   layout.total = layout.first_point + static_cast<std::uint32_t>(scene.lights.size());
+  return layout;
+}
 
-  // --- rays
-  stages.start();
-  const RayDevice device;
-  const RayScene rays(device, mesh, [&](MaterialId m) {
-    return scene.materials[m.value].kind == MaterialKind::Glazing;
-  });
-  std::vector<PointLightSource> point_sources;
-  for (const PointLight& l : scene.lights) point_sources.push_back({l.position});
-  DirectLightSettings direct_settings;
-  direct_settings.seed = settings.seed;
-  direct_settings.cull_openings = settings.cull_openings;
-  const DirectLight direct(rays, mesh, dome, point_sources, [&](PatchId p) {
-    const MaterialId m = mesh[p].material;
-    return scene.materials[m.value].kind == MaterialKind::Emitter ? m : MaterialId::invalid();
-  }, direct_settings);
-  stages.stop("ray_scene");
+// A ray stage's results for this share's receivers.
+template <class Result>
+struct ReceiverResults {
+  std::vector<Result> patches;  // local patch i is global patch share.first_patch() + i
+  std::vector<Result> sensors;  // local sensor s is global sensor share.first_sensor() + s
+  std::size_t blocks = 0;
+  std::size_t blocks_kept = 0;  // taken from the checkpoint
+};
 
-  // Receivers of this share: local patch i is global patch p0 + i, local sensor s is s0 + s.
-  const std::size_t n_patches = share.patches();
-  const std::size_t n_sensors = share.sensors();
-  const std::size_t p0 = share.first_patch();
-  const std::size_t s0 = share.first_sensor();
-  auto is_glazing = [&](std::size_t i) {
-    return scene.materials[mesh.patches[i].material.value].kind == MaterialKind::Glazing;
+// Whole receivers of one kind, global indices [first, end).
+struct ReceiverBlock {
+  bool sensors = false;
+  std::size_t first = 0;
+  std::size_t end = 0;
+};
+
+// This share's receivers in blocks whose bounds are global multiples of `size` (or the
+// share's ends), so that the same receivers make the same blocks on any rank count.
+std::vector<ReceiverBlock> receiver_blocks(const Share& share, std::size_t size) {
+  std::vector<ReceiverBlock> blocks;
+  auto split = [&](bool sensors, std::size_t first, std::size_t count) {
+    for (std::size_t b = first; b < first + count;) {
+      const std::size_t e = std::min(first + count, (b / size + 1) * size);
+      blocks.push_back({sensors, b, e});
+      b = e;
+    }
   };
+  split(false, share.first_patch(), share.patches());
+  split(true, share.first_sensor(), share.sensors());
+  return blocks;
+}
 
-  stages.start();
-  std::vector<ReceiverDirectLight> patch_direct(n_patches), sensor_direct(n_sensors);
-  parallel_with_progress(n_patches + n_sensors, settings.threads, "direct light", "receivers", log,
-                         [&](std::size_t r) {
-    if (r < n_patches) {
-      const std::size_t p = p0 + r;
-      if (is_glazing(p)) return;
-      patch_direct[r] = direct.compute(patch_receiver(mesh, PatchId(static_cast<std::uint32_t>(p)),
-                                                      settings.sample_points), p);
-    } else {
-      const std::size_t g = s0 + (r - n_patches);
-      const Sensor& s = scene.sensors[g];
-      Receiver receiver{{s.position}, s.normal, settings.sensor_rays};
-      sensor_direct[r - n_patches] = direct.compute(receiver, (1ull << 40) + g);
+// Without a checkpoint the blocks are only the chunks threads claim in turn.
+constexpr std::size_t kChunkReceivers = 16;
+
+// Runs result(i) for every receiver of the share, in blocks on threads, with a progress
+// line. With a checkpoint, a kept block is read instead of computed and every computed block
+// is kept the moment it is complete. A stop signal ends the stage between receivers
+// (Stopped), after the blocks already complete were kept.
+template <class Result>
+ReceiverResults<Result> run_ray_stage(const Pipeline& pl, const std::string& stage,
+                                      const std::string& title,
+                                      const std::function<Result(std::size_t)>& patch_result,
+                                      const std::function<Result(std::size_t)>& sensor_result) {
+  const Share& share = pl.share;
+  const Checkpoint& checkpoint = pl.checkpoint;
+  const std::vector<ReceiverBlock> blocks =
+      receiver_blocks(share, checkpoint.enabled() ? checkpoint.block_receivers() : kChunkReceivers);
+  ReceiverResults<Result> out;
+  out.patches.resize(share.patches());
+  out.sensors.resize(share.sensors());
+  out.blocks = blocks.size();
+  auto results_of = [&](const ReceiverBlock& b) {
+    return b.sensors
+               ? out.sensors.begin() + static_cast<std::ptrdiff_t>(b.first - share.first_sensor())
+               : out.patches.begin() + static_cast<std::ptrdiff_t>(b.first - share.first_patch());
+  };
+  auto name = [&](const ReceiverBlock& b) { return stage + (b.sensors ? "-sensors" : "-patches"); };
+
+  std::vector<ReceiverBlock> todo;
+  std::size_t receivers = 0;
+  for (const ReceiverBlock& b : blocks) {
+    std::vector<Result> kept;
+    const BlockState state = checkpoint.load(name(b), b.first, b.end, &kept);
+    if (state == BlockState::Loaded) {
+      std::move(kept.begin(), kept.end(), results_of(b));
+      ++out.blocks_kept;
+      continue;
+    }
+    if (state == BlockState::Damaged && pl.log)
+      *pl.log << "checkpoint: " << checkpoint.block_path(name(b), b.first, b.end).string()
+              << " is damaged or of other inputs; computing it again\n";
+    todo.push_back(b);
+    receivers += b.end - b.first;
+  }
+  if (pl.log && out.blocks_kept > 0)
+    *pl.log << title << ": " << out.blocks_kept << " of " << blocks.size()
+            << " blocks from the checkpoint\n";
+
+  Progress progress(title, static_cast<std::int64_t>(receivers), "receivers", pl.log);
+  std::mutex mutex;
+  std::size_t done = 0;
+  parallel_for(todo.size(), pl.settings.threads, 1, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const ReceiverBlock& b = todo[k];
+      const auto first = results_of(b);
+      for (std::size_t i = b.first; i < b.end; ++i) {
+        throw_if_stop_requested();
+        first[static_cast<std::ptrdiff_t>(i - b.first)] =
+            b.sensors ? sensor_result(i) : patch_result(i);
+      }
+      if (checkpoint.enabled())
+        checkpoint.save(
+            name(b), b.first,
+            std::vector<Result>(first, first + static_cast<std::ptrdiff_t>(b.end - b.first)));
+      std::lock_guard<std::mutex> lock(mutex);
+      done += b.end - b.first;
+      progress.update(static_cast<std::int64_t>(done));
     }
   });
-  stages.stop("direct_light");
+  progress.finish();
+  return out;
+}
 
-  stages.start();
-  FormFactorOptions ff_options;
-  ff_options.rays_per_patch = settings.rays;
-  ff_options.seed = settings.seed;
-  ff_options.threads = settings.threads;
-  std::vector<FormFactorRow> patch_rows(n_patches), sensor_rows(n_sensors);
-  parallel_with_progress(n_patches + n_sensors, settings.threads, "form factors", "receivers", log,
-                         [&](std::size_t r) {
-    if (r < n_patches) {
-      const std::size_t p = p0 + r;
-      if (is_glazing(p)) return;
-      patch_rows[r] = form_factor_row(rays, mesh, PatchId(static_cast<std::uint32_t>(p)),
-                                      settings.rays, settings.seed);
-    } else {
-      const std::size_t g = s0 + (r - n_patches);
-      const Sensor& s = scene.sensors[g];
-      sensor_rows[r - n_patches] = form_factor_row_from_point(
-          rays, s.position, s.normal, settings.rays, settings.seed ^ ((1ull << 40) + g));
-    }
-  });
-  stages.stop("form_factors");
+using DirectResults = ReceiverResults<ReceiverDirectLight>;
+using RowResults = ReceiverResults<FormFactorRow>;
 
-  // --- bounce 0 in transfer variables, transport rows
-  stages.start();
-  ExchangeInput ex;
+DirectResults compute_direct_light(const Pipeline& pl, const DirectLight& direct) {
+  return run_ray_stage<ReceiverDirectLight>(
+      pl, "direct", "direct light",
+      [&](std::size_t p) {
+        if (pl.is_glazing(p)) return ReceiverDirectLight{};
+        return direct.compute(patch_receiver(pl.mesh, PatchId(static_cast<std::uint32_t>(p)),
+                                             pl.settings.sample_points),
+                              p);
+      },
+      [&](std::size_t g) {
+        const Sensor& s = pl.scene.sensors[g];
+        Receiver receiver{{s.position}, s.normal, pl.settings.sensor_rays};
+        return direct.compute(receiver, (1ull << 40) + g);
+      });
+}
+
+RowResults compute_form_factors(const Pipeline& pl, const RayScene& rays) {
+  const PrecomputeSettings& settings = pl.settings;
+  return run_ray_stage<FormFactorRow>(
+      pl, "rows", "form factors",
+      [&](std::size_t p) {
+        if (pl.is_glazing(p)) return FormFactorRow{};
+        return form_factor_row(rays, pl.mesh, PatchId(static_cast<std::uint32_t>(p)), settings.rays,
+                               settings.seed);
+      },
+      [&](std::size_t g) {
+        const Sensor& s = pl.scene.sensors[g];
+        return form_factor_row_from_point(rays, s.position, s.normal, settings.rays,
+                                          settings.seed ^ ((1ull << 40) + g));
+      });
+}
+
+// Everything the symbolic exchange reads: bounce 0 of every receiver in the transfer
+// variables, the transport rows with their glazing monomials, the reflectors and the light
+// scales for pruning.
+struct ExchangeInputs {
+  ExchangeInput input;
+  std::uint64_t unrepresentable = 0;  // terms beyond the degree limit, dropped as blocked
+};
+
+ExchangeInputs exchange_inputs(const Pipeline& pl, const Model& model, const VariableTable& vars,
+                               const LightLayout& layout, const SkyDome& dome,
+                               const DirectLight& direct, const DirectResults& d,
+                               const RowResults& rows) {
+  const Scene& scene = pl.scene;
+  const PrecomputeSettings& settings = pl.settings;
+  const std::size_t n_patches = pl.share.patches(), n_sensors = pl.share.sensors();
+  const std::size_t p0 = pl.share.first_patch(), s0 = pl.share.first_sensor();
+  ExchangeInputs out;
+  ExchangeInput& ex = out.input;
   ex.patch_direct.resize(n_patches);
   ex.sensor_direct.resize(n_sensors);
   ex.patch_rows.resize(n_patches);
@@ -650,8 +729,8 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   ex.light_group.assign(layout.total, 0);
   for (std::uint32_t l = layout.ground + 1; l < layout.total; ++l) ex.light_group[l] = l - layout.ground;
   ex.light_groups = layout.total - layout.ground;
-  for (std::size_t i = 0; i < mesh.size(); ++i) {
-    const std::uint32_t m = mesh.patches[i].material.value;
+  for (std::size_t i = 0; i < pl.mesh.size(); ++i) {
+    const std::uint32_t m = pl.mesh.patches[i].material.value;
     Reflector r;
     if (scene.materials[m].kind != MaterialKind::Glazing) {
       r.variable = vars.reflectance[m];
@@ -660,13 +739,16 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     ex.reflectors.push_back(r);
   }
   const std::vector<Vec3>& g1 = direct.geometric_moments();
-  std::uint64_t unrepresentable = 0;
+  std::uint64_t& unrepresentable = out.unrepresentable;
 
-  auto bounce0 = [&](const ReceiverDirectLight& d, const Vec3& normal) {
+  auto bounce0 = [&](const ReceiverDirectLight& light, const Vec3& normal) {
     SymbolicSum sum;
-    for (const SkyVisibility& v : d.sky) {
+    for (const SkyVisibility& v : light.sky) {
       const GlazingFactor f = glazing_factor(v.glazing, scene, vars);
-      if (!f.representable) { ++unrepresentable; continue; }
+      if (!f.representable) {
+        ++unrepresentable;
+        continue;
+      }
       const double w = v.fraction * f.fixed;
       const SkyNode& node = dome.node(v.node);
       if (node.level >= settings.transfer_level) {
@@ -687,65 +769,82 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
         }
       }
     }
-    for (const DirectTerm& t : d.terms) {
+    for (const DirectTerm& t : light.terms) {
       const GlazingFactor f = glazing_factor(t.glazing, scene, vars);
-      if (!f.representable) { ++unrepresentable; continue; }
-      std::uint32_t light = 0;
-      switch (t.source) {
-        case DirectTerm::Source::Ground: light = layout.ground; break;
-        case DirectTerm::Source::Emitter: light = layout.emitter(MaterialId(t.index)); break;
-        case DirectTerm::Source::PointLight: light = layout.first_point + t.index; break;
+      if (!f.representable) {
+        ++unrepresentable;
+        continue;
       }
-      sum.push_back({light, f.monomial, gray3(t.coefficient * f.fixed)});
+      std::uint32_t source = 0;
+      switch (t.source) {
+        case DirectTerm::Source::Ground:
+          source = layout.ground;
+          break;
+        case DirectTerm::Source::Emitter:
+          source = layout.emitter(MaterialId(t.index));
+          break;
+        case DirectTerm::Source::PointLight:
+          source = layout.first_point + t.index;
+          break;
+      }
+      sum.push_back({source, f.monomial, gray3(t.coefficient * f.fixed)});
     }
     canonicalize(&sum);
     return sum;
   };
   auto transfer_row = [&](const FormFactorRow& row) {
-    TransferRow out;
+    TransferRow transfer;
     for (const FormFactorEntry& e : row.entries) {
       const GlazingFactor f = glazing_factor(e.glazing, scene, vars);
-      if (!f.representable) { ++unrepresentable; continue; }
-      out.push_back({e.patch.value, f.monomial, gray3(e.value * f.fixed)});
+      if (!f.representable) {
+        ++unrepresentable;
+        continue;
+      }
+      transfer.push_back({e.patch.value, f.monomial, gray3(e.value * f.fixed)});
     }
-    std::sort(out.begin(), out.end(), [](const TransferEntry& a, const TransferEntry& b) {
+    std::sort(transfer.begin(), transfer.end(), [](const TransferEntry& a, const TransferEntry& b) {
       return a.source != b.source ? a.source < b.source : a.glazing < b.glazing;
     });
-    return out;
+    return transfer;
   };
   for (std::size_t i = 0; i < n_patches; ++i) {
-    ex.patch_direct[i] = bounce0(patch_direct[i], mesh.patches[p0 + i].normal);
-    ex.patch_rows[i] = transfer_row(patch_rows[i]);
+    ex.patch_direct[i] = bounce0(d.patches[i], pl.mesh.patches[p0 + i].normal);
+    ex.patch_rows[i] = transfer_row(rows.patches[i]);
   }
   for (std::size_t s = 0; s < n_sensors; ++s) {
-    ex.sensor_direct[s] = bounce0(sensor_direct[s], scene.sensors[s0 + s].normal);
-    ex.sensor_rows[s] = transfer_row(sensor_rows[s]);
+    ex.sensor_direct[s] = bounce0(d.sensors[s], scene.sensors[s0 + s].normal);
+    ex.sensor_rows[s] = transfer_row(rows.sensors[s]);
   }
-  stages.stop("bounce0");
+  return out;
+}
 
-  // --- the exchange. Ranks meet first: the time a rank waits for the slowest one to finish
-  // its rays is reported as its own stage, not as exchange time.
-  stages.start();
-  if (share.distributed()) MPI_Barrier(share.comm);
-  stages.stop("wait_for_ranks");
-  stages.start();
+// Every bounce exact: no symbolic bounce is stored, so only bounce 0 is formed.
+bool all_bounces_exact(const PrecomputeSettings& settings) {
+  return !settings.auto_bounces && settings.exact_bounces >= settings.bounces;
+}
+
+ExchangeResult exchange(const Pipeline& pl, const ExchangeInput& ex, MpiExchangePeers* peers) {
+  const PrecomputeSettings& settings = pl.settings;
   ExchangeSettings exchange_settings;
   exchange_settings.max_bounces = settings.auto_bounces && settings.bounces == 0 ? Monomial::kMaxDegree : settings.bounces;
-  // Every bounce exact: no symbolic bounce is stored, so only bounce 0 is formed.
-  const bool all_exact = !settings.auto_bounces && settings.exact_bounces >= settings.bounces;
-  if (all_exact) exchange_settings.max_bounces = 0;
+  if (all_bounces_exact(settings)) exchange_settings.max_bounces = 0;
   exchange_settings.auto_depth = settings.auto_bounces;
   exchange_settings.tolerance = settings.tolerance;
   exchange_settings.threads = settings.threads;
-  std::optional<MpiExchangePeers> peers;
-  if (share.distributed()) peers.emplace(share.comm, share.patch_starts);
-  const ExchangeResult exchanged = run_exchange(
-      ex, exchange_settings, log,
-      {static_cast<std::uint32_t>(p0), static_cast<std::uint32_t>(mesh.size()), peers ? &*peers : nullptr});
-  stages.stop("exchange");
+  return run_exchange(ex, exchange_settings, pl.log,
+                      {static_cast<std::uint32_t>(pl.share.first_patch()),
+                       static_cast<std::uint32_t>(pl.mesh.size()), peers});
+}
 
-  // --- number monomials and lights, assemble the equations
-  stages.start();
+// Numbers the monomials and lights (the same on every rank) and writes the receivers'
+// equations and transport rows into the model.
+void assemble_equations(const Pipeline& pl, const VariableTable& vars, const LightLayout& layout,
+                        const DirectResults& d, const ExchangeInput& ex,
+                        const ExchangeResult& exchanged, Model* model) {
+  const Scene& scene = pl.scene;
+  const PrecomputeSettings& settings = pl.settings;
+  const Share& share = pl.share;
+  const bool all_exact = all_bounces_exact(settings);
   std::map<std::pair<int, std::uint64_t>, std::uint32_t> monomial_ids;  // (degree, key)
   std::vector<bool> light_used(layout.total, false);
   auto note_monomial = [&](Monomial m) { monomial_ids.emplace(std::make_pair(m.degree(), m.key()), 0); };
@@ -757,11 +856,12 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     if (bounce == 0) return !is_sky_light(light);
     return bounce > static_cast<std::size_t>(settings.exact_bounces);
   };
-  auto note_receivers = [&](const std::vector<ReceiverDirectLight>& d,
+  auto note_receivers = [&](const std::vector<ReceiverDirectLight>& direct,
                             const std::vector<std::vector<SymbolicSum>>& bounces,
                             const std::vector<TransferRow>& rows) {
-    for (const ReceiverDirectLight& r : d)
-      for (const SkyVisibility& v : r.sky) note_monomial(glazing_factor(v.glazing, scene, vars).monomial);
+    for (const ReceiverDirectLight& r : direct)
+      for (const SkyVisibility& v : r.sky)
+        note_monomial(glazing_factor(v.glazing, scene, vars).monomial);
     for (const auto& b : bounces)
       for (std::size_t k = 0; k < b.size(); ++k)
         for (const SymbolicTerm& t : b[k]) {
@@ -772,8 +872,8 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     for (const TransferRow& row : rows)
       for (const TransferEntry& e : row) note_monomial(e.glazing);
   };
-  note_receivers(patch_direct, exchanged.patches, ex.patch_rows);
-  note_receivers(sensor_direct, exchanged.sensors, ex.sensor_rows);
+  note_receivers(d.patches, exchanged.patches, ex.patch_rows);
+  note_receivers(d.sensors, exchanged.sensors, ex.sensor_rows);
   if (share.distributed()) {
     // The numbering is global: every rank takes the union of all ranks' keys.
     std::vector<std::uint64_t> keys;
@@ -785,7 +885,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
     for (std::size_t l = 0; l < used.size(); ++l) light_used[l] = used[l] != 0;
   }
 
-  Equations& eq = model.equations;
+  Equations& eq = model->equations;
   eq.sky_leaf_level = settings.sky_level;
   eq.transfer_level = settings.transfer_level;
   eq.exact_bounces = all_exact ? settings.bounces : std::min(settings.exact_bounces, exchanged.stats.bounces);
@@ -804,15 +904,15 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   }
 
   const int groups = all_exact ? settings.bounces + 1 : exchanged.stats.bounces + 1;
-  auto assemble = [&](const std::vector<ReceiverDirectLight>& d,
+  auto assemble = [&](const std::vector<ReceiverDirectLight>& direct,
                       const std::vector<std::vector<SymbolicSum>>& bounces,
                       const std::vector<TransferRow>& rows, ReceiverEquations* out,
                       TransportRows* transport) {
     out->bounce_groups = groups;
     out->sky_offsets = {0};
     out->term_offsets = {0};
-    for (std::size_t i = 0; i < d.size(); ++i) {
-      for (const SkyVisibility& v : d[i].sky) {
+    for (std::size_t i = 0; i < direct.size(); ++i) {
+      for (const SkyVisibility& v : direct[i].sky) {
         const GlazingFactor f = glazing_factor(v.glazing, scene, vars);
         if (!f.representable) continue;
         out->sky_entries.push_back({v.node, monomial_index.at(f.monomial.key()),
@@ -840,18 +940,27 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
       transport->offsets.push_back(transport->entries.size());
     }
   };
-  assemble(patch_direct, exchanged.patches, ex.patch_rows, &eq.patches, &model.patch_transport);
-  assemble(sensor_direct, exchanged.sensors, ex.sensor_rows, &eq.sensors, &model.sensor_transport);
-  stages.stop("assemble");
+  assemble(d.patches, exchanged.patches, ex.patch_rows, &eq.patches, &model->patch_transport);
+  assemble(d.sensors, exchanged.sensors, ex.sensor_rows, &eq.sensors, &model->sensor_transport);
+}
 
-  // --- the report
-  const FormFactorSummary ff = summarize(patch_rows);
-  std::uint64_t direct_rays = 0;
-  for (const auto& d : patch_direct) direct_rays += d.rays;
-  for (const auto& d : sensor_direct) direct_rays += d.rays;
-  std::uint64_t culled_rays = 0;
-  for (const auto& d : patch_direct) culled_rays += d.rays_culled;
-  for (const auto& d : sensor_direct) culled_rays += d.rays_culled;
+// The light, term, ray and time keys of the report (docs/extremes.md), on top of the scene
+// report already there; with ranks, every rank's numbers too.
+void report_results(const Pipeline& pl, const LightLayout& layout, const DirectLight& direct,
+                    const DirectResults& d, const RowResults& rows, const ExchangeResult& exchanged,
+                    std::uint64_t unrepresentable, const StageTimer& stages,
+                    const MpiExchangePeers* peers, PrecomputeResult* result) {
+  const Scene& scene = pl.scene;
+  const PrecomputeSettings& settings = pl.settings;
+  const Share& share = pl.share;
+  const Equations& eq = result->model.equations;
+  const FormFactorSummary ff = summarize(rows.patches);
+  std::uint64_t direct_rays = 0, culled_rays = 0;
+  for (const auto* receivers : {&d.patches, &d.sensors})
+    for (const ReceiverDirectLight& r : *receivers) {
+      direct_rays += r.rays;
+      culled_rays += r.rays_culled;
+    }
   const std::uint64_t local_rays = direct_rays + ff.rays;
   direct_rays = share.sum(direct_rays);
   culled_rays = share.sum(culled_rays);
@@ -862,7 +971,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   for (const Variable& v : eq.variables)
     variables.push_back({{"material", scene.materials[v.material.value].name},
                          {"kind", v.kind == VariableKind::Reflectance ? "reflectance" : "transmittance"}});
-  nlohmann::json& report = result.report;
+  nlohmann::json& report = result->report;
   report["settings"] = settings.to_json();
   report["variables"] = variables;
   report["monomials"] = eq.monomials.size();
@@ -874,7 +983,7 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   report["terms_per_patch"] = term_statistics(share.gather(term_counts(eq.patches)));
   report["terms_per_sensor"] = term_statistics(share.gather(term_counts(eq.sensors)));
   report["sky_entries"] = share.sum(eq.patches.sky_entries.size() + eq.sensors.sky_entries.size());
-  report["bounces"] = groups - 1;
+  report["bounces"] = eq.patches.bounce_groups - 1;
   report["exact_bounces"] = eq.exact_bounces;
   report["bounce_energy"] = exchanged.stats.bounce_energy;
   report["pruned_energy_fraction"] = exchanged.stats.pruned_fraction;
@@ -892,18 +1001,117 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
                     {"form_factor", share.sum(ff.rays)},
                     {"back_hits", share.sum(ff.back_hits)},
                     {"patches_with_back_hits", share.sum(ff.patches_with_back_hits)}};
+  if (pl.checkpoint.enabled())
+    report["checkpoint"] = {{"folder", pl.checkpoint.dir().string()},
+                            {"blocks", share.sum(d.blocks + rows.blocks)},
+                            {"blocks_kept", share.sum(d.blocks_kept + rows.blocks_kept)}};
   report["stage_seconds"] = stages.wall;
   report["stage_cpu_seconds"] = stages.cpu;
   report["peak_memory_bytes"] = peak_memory_bytes();
+  Model& model = result->model;
   if (share.distributed()) {
     report["ranks"] = rank_reports(share, stages, *peers, local_rays);
     report["peak_memory_bytes"] = max_over_ranks(share.comm, peak_memory_bytes());
     // The file holds one report: rank 0's, with every rank's numbers in "ranks".
     model.report_json = broadcast(share.comm, report.dump(2));
     report = nlohmann::json::parse(model.report_json);
-    return result;
+    return;
   }
   model.report_json = report.dump(2);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// The pipeline
+
+PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
+                                std::ostream* log, const Checkpoint* checkpoint) {
+  return run_pipeline(scene, settings, log, MPI_COMM_NULL, checkpoint);
+}
+
+PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
+                                std::ostream* log, MPI_Comm comm, const Checkpoint* checkpoint) {
+  return run_pipeline(scene, settings, rank_in(comm) == 0 ? log : nullptr, comm, checkpoint);
+}
+
+namespace {
+
+PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings& settings,
+                              std::ostream* log, MPI_Comm comm, const Checkpoint* checkpoint) {
+  settings.validate();
+  const Checkpoint none;
+  StageTimer stages;
+  stages.start();
+  Scene scene = input_scene;
+  if (settings.patch_size) scene.patches.size = *settings.patch_size;
+  const PatchMesh mesh = make_patches(scene);
+  stages.stop("patches");
+  if (log) *log << "patches: " << mesh.size() << "\n";
+  const Share share = make_share(comm, scene, mesh, settings);
+  if (log && share.distributed())
+    *log << "ranks: " << share.ranks << " (progress is rank 0's share: " << share.patches()
+         << " patches, " << share.sensors() << " sensors)\n";
+  const Pipeline pl{scene, settings, mesh, share, log, checkpoint ? *checkpoint : none};
+
+  PrecomputeResult result;
+  result.report = scene_report(scene, mesh);
+  const MaterialCounts counts = count_materials(scene, mesh);
+  const VariableTable vars = make_variables(scene, counts.patches);
+  describe_scene(pl, counts, vars, &result.model);
+  const SkyDome dome(settings.sky_level);
+  const LightLayout layout = make_light_layout(scene, settings, counts);
+
+  stages.start();
+  const RayDevice device;
+  const RayScene rays(device, mesh, [&](MaterialId m) {
+    return scene.materials[m.value].kind == MaterialKind::Glazing;
+  });
+  std::vector<PointLightSource> point_sources;
+  for (const PointLight& l : scene.lights) point_sources.push_back({l.position});
+  DirectLightSettings direct_settings;
+  direct_settings.seed = settings.seed;
+  direct_settings.cull_openings = settings.cull_openings;
+  const DirectLight direct(
+      rays, mesh, dome, point_sources,
+      [&](PatchId p) {
+        const MaterialId m = mesh[p].material;
+        return scene.materials[m.value].kind == MaterialKind::Emitter ? m : MaterialId::invalid();
+      },
+      direct_settings);
+  stages.stop("ray_scene");
+
+  stages.start();
+  const DirectResults direct_light = compute_direct_light(pl, direct);
+  stages.stop("direct_light");
+  stages.start();
+  const RowResults rows = compute_form_factors(pl, rays);
+  stages.stop("form_factors");
+  // Past here nothing is kept: a stop signal now ends the run before the exchange.
+  throw_if_stop_requested();
+
+  stages.start();
+  ExchangeInputs inputs =
+      exchange_inputs(pl, result.model, vars, layout, dome, direct, direct_light, rows);
+  stages.stop("bounce0");
+
+  // Ranks meet first: the time a rank waits for the slowest one to finish its rays is
+  // reported as its own stage, not as exchange time.
+  stages.start();
+  if (share.distributed()) MPI_Barrier(share.comm);
+  stages.stop("wait_for_ranks");
+  stages.start();
+  std::optional<MpiExchangePeers> peers;
+  if (share.distributed()) peers.emplace(share.comm, share.patch_starts);
+  const ExchangeResult exchanged = exchange(pl, inputs.input, peers ? &*peers : nullptr);
+  stages.stop("exchange");
+
+  stages.start();
+  assemble_equations(pl, vars, layout, direct_light, inputs.input, exchanged, &result.model);
+  stages.stop("assemble");
+
+  report_results(pl, layout, direct, direct_light, rows, exchanged, inputs.unrepresentable, stages,
+                 peers ? &*peers : nullptr, &result);
   return result;
 }
 

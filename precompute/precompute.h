@@ -16,6 +16,8 @@
 
 namespace ca {
 
+class Checkpoint;
+
 // The knobs of docs/tradeoff.md. A preset fills them; individual flags override.
 struct PrecomputeSettings {
   std::string preset = "default";
@@ -49,9 +51,12 @@ struct PrecomputeResult {
   nlohmann::json report;  // scene_report plus the light, term and time keys
 };
 
-// Runs everything. `log` (may be null) gets progress lines and stage summaries.
+// Runs everything. `log` (may be null) gets progress lines and stage summaries. With a
+// `checkpoint` (precompute/checkpoint.h; opened for these inputs and settings), the ray stages
+// take the blocks it keeps and keep every block they compute; a stop signal
+// (precompute/stop_signal.h) then ends the run with Stopped. The model does not depend on it.
 PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
-                                std::ostream* log);
+                                std::ostream* log, const Checkpoint* checkpoint = nullptr);
 
 // The same on the ranks of `comm` (docs/distributed.md; collective: every rank calls it with the same
 // scene and settings). Each rank computes its contiguous range of patches and sensors; the
@@ -60,12 +65,17 @@ PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& se
 // volume under "ranks") is the same on every rank. The equations do not depend on the rank
 // count. Only rank 0 writes to `log`. A one-rank `comm` is exactly the call above.
 PrecomputeResult run_precompute(const Scene& scene, const PrecomputeSettings& settings,
-                                std::ostream* log, MPI_Comm comm);
+                                std::ostream* log, MPI_Comm comm,
+                                const Checkpoint* checkpoint = nullptr);
 
 // Peak resident memory of this process so far, bytes (VmHWM); 0 where unknown.
 std::uint64_t peak_memory_bytes();
 
 // A stable 64-bit hash (hex) of the scene file and the model files it names.
 std::string scene_inputs_hash(const Scene& scene);
+
+// What the results of a run depend on, for a checkpoint (precompute/checkpoint.h): the scene
+// files' hash and the settings (threads and ranks aside: results do not depend on them).
+nlohmann::json run_inputs(const Scene& scene, const PrecomputeSettings& settings);
 
 }  // namespace ca

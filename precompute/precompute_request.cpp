@@ -46,6 +46,12 @@ void PrecomputeRequest::add_flags(CLI::App& app) {
   app.add_flag("--dry-run", dry_run,
                "read and patch the scene, print what would be modelled, exit");
   app.add_option("--report", report, "also write the report as JSON to this file");
+  app.add_option("--checkpoint", checkpoint,
+                 "keep the direct light and form-factor rows in this folder as they are computed; "
+                 "the same command again resumes after a kill (SIGTERM: stop cleanly)");
+  app.add_option("--checkpoint-block", checkpoint_block,
+                 "receivers per kept block of the checkpoint")
+      ->capture_default_str();
   app.add_flag("--strict", strict, "fail on degenerate triangles instead of dropping them");
   app.add_flag("-q,--quiet", quiet, "no progress output");
 }
@@ -64,6 +70,8 @@ PrecomputeSettings PrecomputeRequest::settings() const {
   if (no_cull_openings) s.cull_openings = false;
   s.validate();
   if (!dry_run && output.empty()) throw InputError("-o OUT.h5 is required (or --dry-run)");
+  if (checkpoint_block < 1 || checkpoint_block > (1u << 20))
+    throw InputError("--checkpoint-block: must be 1..1048576 receivers");
   return s;
 }
 

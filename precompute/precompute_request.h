@@ -1,6 +1,7 @@
 // The flags of ca-precompute, registered on a CLI11 app and turned into settings.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <string>
 
@@ -16,6 +17,8 @@ struct PrecomputeRequest {
   std::string scene;   // scene.json (positional, required)
   std::string output;  // -o OUT.h5 (required unless --dry-run)
   std::string report;  // --report FILE (empty: none)
+  std::string checkpoint;              // --checkpoint DIR (empty: none; precompute/checkpoint.h)
+  std::size_t checkpoint_block = 128;  // --checkpoint-block N: receivers per kept block
   std::string preset = "default";
   bool dry_run = false, strict = false, quiet = false, no_cull_openings = false;
   std::optional<double> patch_size, tolerance;

@@ -38,6 +38,7 @@ add_executable(precompute_tests
   precompute/tail_closure_test.cpp
   precompute/pathtrace_test.cpp
   precompute/portal_culling_test.cpp
+  precompute/checkpoint_unit_test.cpp
 )
 target_link_libraries(precompute_tests PRIVATE ca_precompute ca_pathtrace ca_warnings GTest::gtest_main)
 target_compile_definitions(precompute_tests PRIVATE
@@ -90,10 +91,25 @@ add_test(NAME ca_precompute_mpi.BadSceneFailsOnceWithoutFile
           ${PROJECT_BINARY_DIR}/test-output/mpi-bad-scene)
 set_tests_properties(ca_precompute_mpi.BadSceneFailsOnceWithoutFile PROPERTIES PROCESSORS 2
   TIMEOUT 60 ENVIRONMENT "${ca_mpi_env}")
+# Checkpoints (docs/distributed.md, "Checkpoints"): a run killed mid-stage (SIGTERM, SIGKILL, a
+# rank of two) resumes to the same datasets; a checkpoint of other settings is refused.
+add_test(NAME ca_precompute_checkpoint.KilledRunsResumeToTheSameFile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/checkpoint_test.sh single
+          ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:ca-precompute> ${CA_H5DIFF}
+          ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
+          ${PROJECT_BINARY_DIR}/test-output/checkpoint-single)
+set_tests_properties(ca_precompute_checkpoint.KilledRunsResumeToTheSameFile PROPERTIES TIMEOUT 240)
+add_test(NAME ca_precompute_checkpoint.KilledRankResumesToTheSameFile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/checkpoint_test.sh rank
+          ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:ca-precompute> ${CA_H5DIFF}
+          ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
+          ${PROJECT_BINARY_DIR}/test-output/checkpoint-rank)
+set_tests_properties(ca_precompute_checkpoint.KilledRankResumesToTheSameFile PROPERTIES
+  PROCESSORS 2 TIMEOUT 240 ENVIRONMENT "${ca_mpi_env}")
 add_test(NAME cluster.ScriptsParseAndDryRun
   COMMAND bash -c "bash -n ${PROJECT_SOURCE_DIR}/cluster/ca-precompute.slurm && bash ${PROJECT_SOURCE_DIR}/cluster/run-mpirun.sh -d -s scene.json -o out/x.h5 -p draft -n 3 -b ca-precompute -- --bounces 2")
 set_tests_properties(cluster.ScriptsParseAndDryRun PROPERTIES PASS_REGULAR_EXPRESSION
-  "^mpirun -n 3 .*ca-precompute scene\\.json --preset draft -o out/x\\.h5 --report out/x\\.h5\\.report\\.json --bounces 2 > out/x\\.h5\\.log")
+  "^mpirun -n 3 .*ca-precompute scene\\.json --preset draft -o out/x\\.h5 --report out/x\\.h5\\.report\\.json --checkpoint out/x\\.h5\\.checkpoint --bounces 2 > out/x\\.h5\\.log")
 # The batch script under a live private Slurm (munged, slurmctld, slurmd started by the test):
 # 2 tasks equal one process, a bad scene fails the job. Skipped (77) where Slurm can't start.
 add_test(NAME cluster.SlurmLiveJob

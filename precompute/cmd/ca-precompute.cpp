@@ -16,10 +16,12 @@
 #include "common/file/atomic_write.h"
 #include "common/file/model_file.h"
 #include "common/scene/scene.h"
+#include "precompute/checkpoint.h"
 #include "precompute/distribution.h"
 #include "precompute/model_writer.h"
 #include "precompute/precompute.h"
 #include "precompute/precompute_request.h"
+#include "precompute/stop_signal.h"
 
 namespace {
 
@@ -94,6 +96,7 @@ int run(int argc, char** argv) {
   // scene gives one message and a clean exit on every rank.
   ca::PrecomputeSettings settings;
   std::optional<ca::Scene> loaded;
+  ca::Checkpoint checkpoint;
   ca::ToolFailure failure{ca::kExitOk, ""};
   try {
     settings = request.settings();
@@ -101,6 +104,10 @@ int run(int argc, char** argv) {
     ca::SceneLoadOptions load;
     load.strict = request.strict;
     loaded = ca::load_scene(request.scene, load);
+    // Rank 0 creates the folder and checks that it holds a checkpoint of these inputs.
+    if (!request.checkpoint.empty() && !request.dry_run && rank == 0)
+      checkpoint = ca::Checkpoint::open(request.checkpoint, ca::run_inputs(*loaded, settings), true,
+                                        request.checkpoint_block);
   } catch (...) {
     failure = ca::current_failure(kTool);
   }
@@ -114,8 +121,16 @@ int run(int argc, char** argv) {
 
   // Stage 2: the precompute and the file. A rank that fails here leaves the others inside
   // a collective: it prints and aborts the job, which leaves at most its temporary
-  // (OUT.h5.tmp.PID.RANDOM).
+  // (OUT.h5.tmp.PID.RANDOM). With a checkpoint, SIGTERM (the scheduler's time limit) stops
+  // the ray stages between receivers: the blocks complete so far stay kept.
   try {
+    if (!request.checkpoint.empty() && !request.dry_run) {
+      if (rank != 0)
+        checkpoint = ca::Checkpoint::open(request.checkpoint, ca::run_inputs(scene, settings),
+                                          false, request.checkpoint_block);
+      ca::catch_stop_signals();
+    }
+    const ca::Checkpoint* kept = checkpoint.enabled() ? &checkpoint : nullptr;
     if (request.dry_run) {
       if (rank != 0) return 0;
       ca::Scene patched = scene;
@@ -129,21 +144,32 @@ int run(int argc, char** argv) {
 
     std::ostream* log = request.quiet ? nullptr : &std::cerr;
     if (ranks == 1) {
-      ca::PrecomputeResult result = ca::run_precompute(scene, settings, log);
+      ca::PrecomputeResult result = ca::run_precompute(scene, settings, log, kept);
       ca::write_model(result.model, request.output);
+      checkpoint.remove();
       result.report["file_size_bytes"] = std::filesystem::file_size(request.output);
       print_summary(result.report, std::cout);
       if (!request.report.empty()) write_report(request.report, result.report);
       return 0;
     }
-    ca::PrecomputeResult result = ca::run_precompute(scene, settings, log, MPI_COMM_WORLD);
+    ca::PrecomputeResult result = ca::run_precompute(scene, settings, log, MPI_COMM_WORLD, kept);
     ca::write_model_parallel(result.model, request.output, MPI_COMM_WORLD);
     if (rank == 0) {
+      checkpoint.remove();
       result.report["file_size_bytes"] = std::filesystem::file_size(request.output);
       print_summary(result.report, std::cout);
       if (!request.report.empty()) write_report(request.report, result.report);
     }
     return 0;
+  } catch (const ca::Stopped& stopped) {
+    // Exit 128 + signal, as the shell reports a process ended by it.
+    const int code = 128 + stopped.signal();
+    std::cerr << kTool << ": " << stopped.what() << "; the blocks computed so far are kept in "
+              << request.checkpoint << ": run the same command again to resume";
+    if (ranks > 1) std::cerr << " (rank " << rank << " of " << ranks << ")";
+    std::cerr << std::endl;
+    if (ranks > 1) MPI_Abort(MPI_COMM_WORLD, code);
+    return code;
   } catch (...) {
     const ca::ToolFailure f = ca::current_failure(kTool);
     std::cerr << f.message;
