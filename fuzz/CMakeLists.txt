@@ -1,15 +1,16 @@
 # Fuzz targets (docs: fuzz/README.md). Every build makes replay-NAME (the target + replay_main)
 # and CTest replays the committed corpus and crashes through it; with CA_FUZZ=ON (clang) the
-# build also makes fuzz-NAME, the libFuzzer executable that fuzz/run.sh runs.
+# build also makes fuzz-NAME, the libFuzzer executable that fuzz/run.sh runs. Further
+# arguments are sources compiled into the target (the GL-free parts of viewer/ it reads with).
 function(ca_fuzz_target name)
-  add_executable(replay-${name} replay_main.cpp ${name}_fuzz.cpp)
+  add_executable(replay-${name} replay_main.cpp ${name}_fuzz.cpp ${ARGN})
   target_link_libraries(replay-${name} PRIVATE ca_common ca_warnings)
   add_test(NAME fuzz_replay.${name}
     COMMAND replay-${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
             ${CMAKE_CURRENT_SOURCE_DIR}/crashes/${name})
   set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 300)
   if(CA_FUZZ)
-    add_executable(fuzz-${name} ${name}_fuzz.cpp)
+    add_executable(fuzz-${name} ${name}_fuzz.cpp ${ARGN})
     target_link_libraries(fuzz-${name} PRIVATE ca_common ca_warnings)
     target_link_options(fuzz-${name} PRIVATE -fsanitize=fuzzer)
   endif()
@@ -19,3 +20,7 @@ ca_fuzz_target(obj)
 ca_fuzz_target(scene)
 ca_fuzz_target(variant)
 ca_fuzz_target(model_file)
+ca_fuzz_target(projector_calibration
+  ${PROJECT_SOURCE_DIR}/viewer/projector_calibration.cpp
+  ${PROJECT_SOURCE_DIR}/viewer/projector_compensation.cpp
+  ${PROJECT_SOURCE_DIR}/viewer/camera.cpp)
