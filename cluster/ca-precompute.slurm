@@ -71,7 +71,13 @@ stop_ranks() {
 }
 trap stop_ranks USR1
 restarts=${SLURM_RESTART_COUNT:-0}
-echo "job ${SLURM_JOB_ID:-?} (start $((restarts + 1))): ${launch[*]} ${args[*]}" | tee -a "$log"
+# A first start begins the log; a requeued one adds to it.
+if [ "$restarts" -eq 0 ]; then
+  : > "$log"
+else
+  echo "requeued $restarts time(s): resuming from $checkpoint" | tee -a "$log"
+fi
+echo "job ${SLURM_JOB_ID:-?}: ${launch[*]} ${args[*]}" | tee -a "$log"
 status=0
 "${launch[@]}" "${args[@]}" >> "$log" 2>&1 &
 step=$!

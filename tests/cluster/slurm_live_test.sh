@@ -5,7 +5,11 @@
 # fresh temporary directory (own ports, state, spool, pid and log files), then
 #   1. sbatch --wait with 2 tasks, preset draft, on SCENE: the file equals a one-process run
 #      (h5diff, the report's timings aside) and its report lists 2 ranks;
-#   2. sbatch --wait on a bad scene: non-zero, the log says why, no output file is left.
+#   2. sbatch --wait on a bad scene: non-zero, the log says why, no output file is left;
+#   3. the time-limit signal (USR1 to the batch shell, as --signal=B:USR1@180 sends it) with
+#      no requeue left (CA_MAX_REQUEUES=0): the ranks stop, the job fails saying the
+#      checkpoint is kept, no output; the same job submitted again resumes from the kept
+#      blocks and equals the one-process run.
 # Every daemon it started is stopped by pid on any exit, and checked to be gone.
 # LAUNCHER (srun or mpirun, default srun) is the batch script's CA_LAUNCHER.
 # Exit: 0 passed, 1 failed, 77 skipped (Slurm cannot run here; the reason is printed).
@@ -214,12 +218,15 @@ wait_until "$start_limit_s" "$started_pid" "node $node idle" node_idle
 echo "slurm up in $SECONDS s: node $node, ports $base_port-$((base_port + 11)), $run_dir"
 
 cpus=${hardware#*CPUs=} cpus=${cpus%% *}
-request=(--ntasks=2 --cpus-per-task=1 --mem-per-cpu=512M --time=2)
+# The script's time-limit warning (--signal=B:USR1@180) would come at once in a 2-minute job:
+# a lead time of 5 s; part 3 sends the warning itself.
+request=(--ntasks=2 --cpus-per-task=1 --mem-per-cpu=512M --time=2 --signal=B:USR1@5)
 ((cpus >= 2)) || request+=(--overcommit)  # 2 tasks on a 1-CPU node
 # submit NAME SCENE: sbatch --wait on the batch script; its status is the job's.
 submit() {
   local dir=$work/$1
   (cd "$dir" && env "$tag" CA_PRECOMPUTE="$precompute" CA_LAUNCHER="$launcher" \
+    CA_MAX_REQUEUES="${max_requeues:-5}" \
     timeout "$job_limit_s" sbatch --wait --parsable --job-name="ca-$1" \
       "${request[@]}" --output="$dir/slurm-%j.out" "$job_script" "$2" "$dir/model.h5" draft)
 }
@@ -256,3 +263,43 @@ grep -q "^ca-precompute: .*bad\.json" "$work/bad/model.h5.log" ||
 grep -q "precompute failed" "$work/bad/slurm-"*.out || fail "the job output does not report the failure"
 if [ -e "$work/bad/model.h5" ] || compgen -G "$work/bad/model.h5.tmp*" > /dev/null; then fail "an output file was left"; fi
 echo "bad scene: job failed ($rc), log says why, no output file"
+
+# 3. The time-limit signal without a requeue left, then the same job again.
+mkdir -p "$work/limit" || fail "cannot make $work/limit"
+max_requeues=0
+started=$SECONDS
+submit limit "$scene" > "$work/limit/sbatch.log" 2>&1 &
+submit_pid=$!
+kept() { compgen -G "$work/limit/model.h5.checkpoint/direct-*.ckpt" | wc -l; }
+while [ "$(kept)" -lt 4 ]; do
+  kill -0 "$submit_pid" 2> /dev/null || fail "the job ended before 4 blocks were kept"
+  ((SECONDS - started < job_limit_s)) || fail "no 4 blocks kept after $job_limit_s s"
+  sleep 0.05
+done
+job=$(head -n 1 "$work/limit/sbatch.log")
+[[ "$job" =~ ^[0-9]+$ ]] || fail "no job id from sbatch --parsable: '$job'"
+timeout 10 scancel --batch --signal=USR1 "$job" || fail "scancel --signal=USR1 failed"
+wait "$submit_pid"
+rc=$?
+echo "job limit: signalled at $(kept) blocks, sbatch --wait status $rc after $((SECONDS - started)) s"
+[ "$rc" -ne 0 ] || fail "the signalled job did not fail (no requeue was left)"
+grep -q "stopped by SIG\(TERM\|USR1\)" "$work/limit/model.h5.log" ||
+  { cat "$work/limit/model.h5.log"; fail "the ranks did not stop on SIGTERM"; }
+grep -q "time limit near after 0 requeues; .*checkpoint is kept" "$work/limit/model.h5.log" ||
+  { cat "$work/limit/model.h5.log"; fail "the job does not say that the checkpoint is kept"; }
+if [ -e "$work/limit/model.h5" ] || compgen -G "$work/limit/model.h5.tmp*" > /dev/null; then
+  fail "an output file was left"
+fi
+left=$(kept)
+started=$SECONDS
+submit limit "$scene" > "$work/limit/sbatch2.log" 2>&1 &
+wait $!
+rc=$?
+echo "job limit again: sbatch --wait status $rc after $((SECONDS - started)) s"
+[ "$rc" -eq 0 ] || { cat "$work/limit/model.h5.log"; fail "the resumed job failed ($rc)"; }
+grep -q "direct light: [1-9][0-9]* of [0-9]* blocks from the checkpoint" "$work/limit/model.h5.log" ||
+  { cat "$work/limit/model.h5.log"; fail "the resumed job took none of the $left kept blocks"; }
+"$h5diff" --exclude-path /provenance/report "$work/limit/model.h5" "$work/one.h5" \
+  > "$work/limit/diff.log" 2>&1 || { cat "$work/limit/diff.log"; fail "resumed job and one-process files differ"; }
+[ ! -e "$work/limit/model.h5.checkpoint" ] || fail "the checkpoint was not removed"
+echo "time-limit signal: ranks stopped, checkpoint kept; submitted again: resumed, equals the one-process run"
