@@ -30,6 +30,8 @@ add_library(ca_common STATIC
   file/hdr_image.cpp
   file/json_locator.cpp
   file/json_reader.cpp
+  file/model_file_layout.cpp
+  file/model_file_writer.cpp
   file/model_file.cpp
   file/text_file.cpp
   # evaluation/: the equations, the CPU evaluator and what edits them
