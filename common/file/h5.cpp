@@ -582,7 +582,11 @@ std::string Group::read_text(std::string_view name) const { return open_dataset(
 File File::create(const std::filesystem::path& path, const PropertyList& fapl) {
   init_library();
   const std::string name = path.string();
-  return File(Handle(check_id(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id()),
+  // The root group is created with the file: without timestamps, which HDF5 would otherwise
+  // record in its header (the same content written a second later would differ in bytes).
+  const PropertyList fcpl = PropertyList::create(H5P_FILE_CREATE, "file creation of " + name);
+  check(H5Pset_obj_track_times(fcpl.id(), 0), "creating HDF5 file " + name + ": root timestamps");
+  return File(Handle(check_id(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, fcpl.id(), fapl.id()),
                               "creating HDF5 file " + name),
                      H5Fclose),
               name);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include <iterator>
 #include <limits>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <utility>
 #include <vector>
@@ -544,17 +546,29 @@ TEST_F(ModelFileTest, SameModelGivesIdenticalBytes) {
   EXPECT_TRUE(a == b);
 }
 
-// Timestamps are what would make two writes differ a second apart; none are stored.
+// The same model written twice a second apart: HDF5's timestamps (the root group's among them)
+// would differ.
+TEST_F(ModelFileTest, WritesASecondApartGiveIdenticalBytes) {
+  const Model model = small_model();
+  const std::string a = read_bytes(written(model, "a.h5"));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  const std::string b = read_bytes(written(model, "b.h5"));
+  ASSERT_FALSE(a.empty());
+  EXPECT_TRUE(a == b);
+}
+
+// Timestamps are what would make two writes differ a second apart; none are stored, the root
+// group's included (HDF5 stamps it unless the file is created without; under ASan, slow
+// enough to cross a second between two writes, that made them differ).
 TEST_F(ModelFileTest, ObjectsCarryNoTimestamps) {
   const fs::path p = written(small_model(), "room.h5");
   h5::File f = h5::File::open(p);
   int objects = 0;
   int timed = 0;
   std::pair<int*, int*> counts{&objects, &timed};
-  auto visit = [](hid_t, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+  auto visit = [](hid_t, const char*, const H5O_info_t* info, void* data) -> herr_t {
     auto* c = static_cast<std::pair<int*, int*>*>(data);
-    if (std::string(name) == ".") return 0;
-    ++*c->first;
+    ++*c->first;  // the root group (".") too: it is created with the file
     if (info->ctime != 0 || info->mtime != 0) ++*c->second;
     return 0;
   };
