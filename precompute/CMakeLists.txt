@@ -9,6 +9,8 @@ add_library(ca_precompute STATIC
   portal_culling.cpp
   half_space_clearance.cpp
   symbolic_exchange.cpp
+  checkpoint.cpp
+  stop_signal.cpp
   precompute.cpp
   distribution.cpp
   mpi_exchange.cpp
