@@ -37,6 +37,7 @@ add_library(ca_common STATIC
   evaluation/equations.cpp
   evaluation/eval_request.cpp
   evaluation/evaluator.cpp
+  evaluation/incremental_solve.cpp
   evaluation/variant.cpp
 )
 target_include_directories(ca_common PUBLIC ${PROJECT_SOURCE_DIR})

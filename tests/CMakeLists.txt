@@ -36,6 +36,7 @@ add_executable(precompute_tests
   precompute/model_scope_test.cpp
   precompute/light_scale_test.cpp
   precompute/tail_closure_test.cpp
+  precompute/incremental_solve_test.cpp
   precompute/pathtrace_test.cpp
   precompute/portal_culling_test.cpp
 )

@@ -159,6 +159,11 @@ Rgb sum_terms(const ReceiverEquations& eq, std::size_t i, int d, const LightStat
 
 }  // namespace
 
+Rgb receiver_direct_irradiance(const ReceiverEquations& eq, std::size_t i, const Vec3& normal,
+                               const LightState& light, const std::vector<Rgb>& mono) {
+  return direct_sky_and_sun(eq, i, normal, light, mono) + sum_terms(eq, i, 0, light, mono);
+}
+
 std::vector<Rgb> direct_irradiance(const ReceiverEquations& eq, const std::vector<Vec3>& normals,
                                    const LightState& light, const std::vector<Rgb>& mono,
                                    int threads) {
@@ -166,7 +171,7 @@ std::vector<Rgb> direct_irradiance(const ReceiverEquations& eq, const std::vecto
   std::vector<Rgb> h(eq.size());
   parallel_for(eq.size(), threads, kReceiverChunk, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i)
-      h[i] = direct_sky_and_sun(eq, i, normals[i], light, mono) + sum_terms(eq, i, 0, light, mono);
+      h[i] = receiver_direct_irradiance(eq, i, normals[i], light, mono);
   });
   return h;
 }

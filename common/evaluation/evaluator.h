@@ -84,6 +84,11 @@ Rgb direct_sky_and_sun(const ReceiverEquations& eq, std::size_t i, const Vec3& n
 Rgb unobstructed_irradiance(const SkyDome& dome, const LightState& light, double ground_reflectance,
                             const Vec3& normal);
 
+// Direct irradiance of receiver i: direct_sky_and_sun plus its bounce-0 terms (ground, emitters,
+// point lights).
+Rgb receiver_direct_irradiance(const ReceiverEquations& eq, std::size_t i, const Vec3& normal,
+                               const LightState& light, const std::vector<Rgb>& monomial_values);
+
 // Direct irradiance of every receiver: direct_sky_and_sun plus the bounce-0 terms (ground,
 // emitters, point lights).
 std::vector<Rgb> direct_irradiance(const ReceiverEquations& eq, const std::vector<Vec3>& normals,

@@ -340,6 +340,7 @@ struct StoreyLayout {
   static constexpr Mm kDoorW = 900, kDoorH = 2100;
 
   int north = 0, south = 0;  // rooms per row; slot i of both rows shares its x range
+  Mm base = 0;               // the storey's floor level (storeys stack by kH + kRoofT)
 
   Mm x0(int slot) const { return kFacadeT + slot * (kRoomW + kPartitionT); }
   Mm x1(int slot) const { return x0(slot) + kRoomW; }
@@ -353,7 +354,9 @@ struct StoreyLayout {
   Mm south_room_z0() const { return corridor_z1() + kCorridorT; }
   Mm south_room_z1() const { return south_room_z0() + kRoomD; }
   Mm depth() const { return south_room_z1() + kFacadeT; }
-  std::vector<Mm> levels() const { return {0, kSill, kDoorH, kHead, kH}; }
+  std::vector<Mm> levels() const {
+    return {base, base + kSill, base + kDoorH, base + kHead, base + kH};
+  }
   std::vector<Mm> room_xs(int slot) const {
     const Mm c = centre(slot);
     return {x0(slot), c - kWindowW / 2, c - kDoorW / 2, c + kDoorW / 2, c + kWindowW / 2, x1(slot)};
@@ -365,34 +368,43 @@ struct StoreyMaterials {
       facade;
 };
 
-void add_room(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials& m, int slot,
-              bool north_row, std::uint32_t group) {
+// The material of a room's wall towards the corridor: `wall`, or the room's own.
+struct RoomMaterials {
+  std::uint32_t door_wall;
+};
+
+void add_room(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials& m,
+              const RoomMaterials& own, int slot, bool north_row, std::uint32_t group) {
   using S = StoreyLayout;
   const std::vector<Mm> xs = L.room_xs(slot), ys = L.levels();
   const Mm z0 = north_row ? L.north_room_z0() : L.south_room_z0();
   const Mm z1 = north_row ? L.north_room_z1() : L.south_room_z1();
   const std::vector<Mm> zs{z0, z1};
   const Mm c = L.centre(slot);
-  const Hole window{c - S::kWindowW / 2, c + S::kWindowW / 2, S::kSill, S::kHead};
-  const Hole door{c - S::kDoorW / 2, c + S::kDoorW / 2, 0, S::kDoorH};
+  const Mm y0 = L.base;
+  const Hole window{c - S::kWindowW / 2, c + S::kWindowW / 2, y0 + S::kSill, y0 + S::kHead};
+  const Hole door{c - S::kDoorW / 2, c + S::kDoorW / 2, y0, y0 + S::kDoorH};
   const Mm facade_z = north_row ? z0 : z1, corridor_z = north_row ? z1 : z0;
-  b.grid(kY, 0, +1, zs, xs, m.floor, group);
-  b.grid(kY, S::kH, -1, zs, xs, m.ceiling, group);
-  b.grid(kZ, z0, +1, xs, ys, m.wall, group, {north_row ? window : door});
-  b.grid(kZ, z1, -1, xs, ys, m.wall, group, {north_row ? door : window});
+  b.grid(kY, y0, +1, zs, xs, m.floor, group);
+  b.grid(kY, y0 + S::kH, -1, zs, xs, m.ceiling, group);
+  b.grid(kZ, z0, +1, xs, ys, north_row ? m.wall : own.door_wall, group,
+         {north_row ? window : door});
+  b.grid(kZ, z1, -1, xs, ys, north_row ? own.door_wall : m.wall, group,
+         {north_row ? door : window});
   b.grid(kX, L.x0(slot), +1, ys, zs, m.wall, group);
   b.grid(kX, L.x1(slot), -1, ys, zs, m.wall, group);
   const Mm facade_out = north_row ? 0 : L.depth();
-  add_window(b, window.u0, window.u1, S::kSill, S::kHead, facade_z, facade_out, xs, ys, m.jamb,
+  add_window(b, window.u0, window.u1, window.v0, window.v1, facade_z, facade_out, xs, ys, m.jamb,
              m.glass, group, group);
   // The door: a threshold, two jambs and a head through the wall, all `door-frame` (a
   // threshold of floor would join every room's floor and the corridor's into one surface).
   const Mm corridor_face = north_row ? L.corridor_z0() : L.corridor_z1();
   const std::vector<Mm> depth =
       lines_in({}, std::min(corridor_z, corridor_face), std::max(corridor_z, corridor_face));
-  const std::vector<Mm> across = lines_in(xs, door.u0, door.u1), up = lines_in(ys, 0, S::kDoorH);
-  b.grid(kY, 0, +1, depth, across, m.door_frame, group);
-  b.grid(kY, S::kDoorH, -1, depth, across, m.door_frame, group);
+  const std::vector<Mm> across = lines_in(xs, door.u0, door.u1),
+                        up = lines_in(ys, door.v0, door.v1);
+  b.grid(kY, door.v0, +1, depth, across, m.door_frame, group);
+  b.grid(kY, door.v1, -1, depth, across, m.door_frame, group);
   b.grid(kX, door.u0, +1, up, depth, m.door_frame, group);
   b.grid(kX, door.u1, -1, up, depth, m.door_frame, group);
 }
@@ -403,7 +415,8 @@ void add_corridor(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials&
   std::vector<Mm> xs{S::kFacadeT, L.length() - S::kFacadeT};
   std::vector<Hole> north_doors, south_doors;
   for (int slot = 0; slot < L.north; ++slot) {
-    const Hole door{L.centre(slot) - S::kDoorW / 2, L.centre(slot) + S::kDoorW / 2, 0, S::kDoorH};
+    const Hole door{L.centre(slot) - S::kDoorW / 2, L.centre(slot) + S::kDoorW / 2, L.base,
+                    L.base + S::kDoorH};
     xs.push_back(door.u0);
     xs.push_back(door.u1);
     north_doors.push_back(door);
@@ -411,15 +424,17 @@ void add_corridor(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials&
   }
   xs = sorted_unique(xs);
   const std::vector<Mm> ys = L.levels(), zs{L.corridor_z0(), L.corridor_z1()};
-  b.grid(kY, 0, +1, zs, xs, m.corridor_floor, group);
-  b.grid(kY, S::kH, -1, zs, xs, m.ceiling, group);
+  b.grid(kY, L.base, +1, zs, xs, m.corridor_floor, group);
+  b.grid(kY, L.base + S::kH, -1, zs, xs, m.ceiling, group);
   b.grid(kZ, L.corridor_z0(), +1, xs, ys, m.corridor_wall, group, north_doors);
   b.grid(kZ, L.corridor_z1(), -1, xs, ys, m.corridor_wall, group, south_doors);
   b.grid(kX, xs.front(), +1, ys, zs, m.corridor_wall, group);
   b.grid(kX, xs.back(), -1, ys, zs, m.corridor_wall, group);
 }
 
-void add_envelope(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials& m,
+// The storey's outside; the roof only on the top storey (`roof`), the storey above standing on
+// the slab otherwise.
+void add_envelope(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials& m, bool roof,
                   std::uint32_t group) {
   using S = StoreyLayout;
   std::vector<Mm> xs{0, L.length()};
@@ -427,30 +442,29 @@ void add_envelope(ModelBuilder& b, const StoreyLayout& L, const StoreyMaterials&
   for (int slot = 0; slot < L.north; ++slot) {
     const std::vector<Mm> room = L.room_xs(slot);
     xs.insert(xs.end(), room.begin() + 1, room.end() - 1);
-    const Hole w{L.centre(slot) - S::kWindowW / 2, L.centre(slot) + S::kWindowW / 2, S::kSill,
-                 S::kHead};
+    const Hole w{L.centre(slot) - S::kWindowW / 2, L.centre(slot) + S::kWindowW / 2,
+                 L.base + S::kSill, L.base + S::kHead};
     north_windows.push_back(w);
     if (slot < L.south) south_windows.push_back(w);
   }
   xs = sorted_unique(xs);
   std::vector<Mm> ys = L.levels();
-  ys.push_back(S::kH + S::kRoofT);
+  ys.push_back(L.base + S::kH + S::kRoofT);
   const std::vector<Mm> zs{0, L.depth()};
   b.grid(kZ, 0, -1, xs, ys, m.facade, group, north_windows);
   b.grid(kZ, L.depth(), +1, xs, ys, m.facade, group, south_windows);
   b.grid(kX, 0, -1, ys, zs, m.facade, group);
   b.grid(kX, L.length(), +1, ys, zs, m.facade, group);
-  b.grid(kY, ys.back(), +1, zs, xs, m.facade, group);
+  if (roof) b.grid(kY, ys.back(), +1, zs, xs, m.facade, group);
 }
 
 }  // namespace
 
-ExampleScene storey_example(int rooms) {
-  if (rooms < 1 || rooms > 1000)
-    throw InputError("storey: the number of rooms must be 1..1000, got " + std::to_string(rooms));
-  StoreyLayout L;
-  L.north = (rooms + 1) / 2;
-  L.south = rooms / 2;
+namespace {
+
+// `storeys` storeys of `rooms` rooms each, stacked; with `own_walls` every room's wall towards
+// the corridor is its own editable material, `room-SS-RR-wall` (one-room edits).
+ExampleScene stacked_storeys(int storeys, int rooms, bool own_walls, const std::string& name) {
   ModelBuilder b;
   StoreyMaterials m{};
   m.wall = b.material("wall", kWall);
@@ -463,23 +477,40 @@ ExampleScene storey_example(int rooms) {
   m.glass = b.material("glass", Rgb{});
   m.facade = b.material("facade", kFacade);
   Json sensors = Json::array();
-  int number_of_room = 0;
-  for (int row = 0; row < 2; ++row) {
-    const bool north_row = row == 0;
-    for (int slot = 0; slot < (north_row ? L.north : L.south); ++slot) {
-      char name[32];
-      std::snprintf(name, sizeof name, "room-%02d", ++number_of_room);
-      add_room(b, L, m, slot, north_row, b.group(name));
-      const Mm z0 = north_row ? L.north_room_z0() : L.south_room_z0();
-      sensors.push_back(
-          sensor(name, metres(L.centre(slot)), 0.85, metres(z0 + StoreyLayout::kRoomD / 2)));
+  std::vector<std::string> own_names;
+  for (int storey = 0; storey < storeys; ++storey) {
+    StoreyLayout L;
+    L.north = (rooms + 1) / 2;
+    L.south = rooms / 2;
+    L.base = storey * (StoreyLayout::kH + StoreyLayout::kRoofT);
+    int number_of_room = 0;
+    for (int row = 0; row < 2; ++row) {
+      const bool north_row = row == 0;
+      for (int slot = 0; slot < (north_row ? L.north : L.south); ++slot) {
+        char room[48];
+        if (storeys == 1)
+          std::snprintf(room, sizeof room, "room-%02d", ++number_of_room);
+        else
+          std::snprintf(room, sizeof room, "room-%02d-%02d", storey + 1, ++number_of_room);
+        RoomMaterials own{m.wall};
+        if (own_walls) {
+          own_names.push_back(std::string(room) + "-wall");
+          own.door_wall = b.material(own_names.back(), kWall);
+        }
+        add_room(b, L, m, own, slot, north_row, b.group(room));
+        const Mm z0 = north_row ? L.north_room_z0() : L.south_room_z0();
+        sensors.push_back(sensor(room, metres(L.centre(slot)), metres(L.base) + 0.85,
+                                 metres(z0 + StoreyLayout::kRoomD / 2)));
+      }
     }
+    add_corridor(b, L, m,
+                 b.group(storeys == 1 ? "corridor" : "corridor-" + std::to_string(storey + 1)));
+    add_envelope(b, L, m, storey + 1 == storeys,
+                 b.group(storeys == 1 ? "facade" : "facade-" + std::to_string(storey + 1)));
   }
-  add_corridor(b, L, m, b.group("corridor"));
-  add_envelope(b, L, m, b.group("facade"));
 
   ExampleScene s;
-  s.name = "storey-" + std::to_string(rooms);
+  s.name = name;
   s.geometry_file = s.name + ".obj";
   s.model = b.take();
   Json j;
@@ -499,6 +530,7 @@ ExampleScene storey_example(int rooms) {
   j["materials"]["floor"] = colour(kFloor);
   j["materials"]["ceiling"] = colour(kCeiling);
   j["materials"]["jamb"] = colour(kJamb);
+  for (const std::string& own : own_names) j["materials"][own] = colour(kWall);
   // Few variables: only the rooms' own surfaces and the glazing are editable.
   j["materials"]["door-frame"] = fixed_colour(kDoorFrame);
   j["materials"]["corridor-wall"] = fixed_colour(kCorridorWall);
@@ -508,6 +540,29 @@ ExampleScene storey_example(int rooms) {
   j["sensors"] = sensors;
   s.scene_json = dump(j);
   return s;
+}
+
+}  // namespace
+
+ExampleScene storey_example(int rooms) {
+  if (rooms < 1 || rooms > 1000)
+    throw InputError("storey: the number of rooms must be 1..1000, got " + std::to_string(rooms));
+  return stacked_storeys(1, rooms, false, "storey-" + std::to_string(rooms));
+}
+
+ExampleScene building_example(int storeys, int rooms) {
+  if (storeys < 1 || storeys > 20)
+    throw InputError("building: the number of storeys must be 1..20, got " +
+                     std::to_string(storeys));
+  if (rooms < 1 || rooms > 40)
+    throw InputError("building: the number of rooms per storey must be 1..40, got " +
+                     std::to_string(rooms));
+  // Every room's own wall is a variable: at most Monomial::kMaxVariables of them.
+  if (storeys * rooms > 200)
+    throw InputError("building: at most 200 rooms in all (their own walls are variables), got " +
+                     std::to_string(storeys * rooms));
+  return stacked_storeys(storeys, rooms, true,
+                         "building-" + std::to_string(storeys) + "x" + std::to_string(rooms));
 }
 
 // ---- files ----

@@ -59,6 +59,12 @@ ExampleScene furnace_example();
 // 59,000 patches. Throws InputError for fewer than 1 or more than 1000 rooms.
 ExampleScene storey_example(int rooms);
 
+// `storeys` storeys of the storey above (`rooms` rooms each) stacked on their 0.3 m slabs, the
+// roof on the top one; every room's wall towards the corridor is its own editable material
+// `room-SS-RR-wall` (storey, room; `room-RR-wall` for one storey), so that an edit can touch one
+// room. Throws InputError for storeys outside 1..20, rooms outside 1..40 or more than 200 rooms.
+ExampleScene building_example(int storeys, int rooms);
+
 // Writes the scene's files into `folder` (created if missing) and returns their paths.
 // Throws InputError when a file can't be written or a file to copy is missing.
 std::vector<std::filesystem::path> write_example(const ExampleScene& scene,

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -179,6 +180,31 @@ TEST(ExampleScenes, StoreyScalesWithItsRooms) {
   EXPECT_EQ(rooms, 5);
   EXPECT_NE(s.scene_json.find("\"room-05\""), std::string::npos);  // one sensor per room
   EXPECT_THROW(storey_example(0), InputError);
+}
+
+TEST(ExampleScenes, BuildingStacksStoreysWithOneWallMaterialPerRoom) {
+  const ExampleScene s = building_example(3, 4);
+  EXPECT_EQ(edge_problems(*s.model), 0);
+  int rooms = 0, own_walls = 0;
+  for (const std::string& g : s.model->groups) rooms += g.rfind("room-", 0) == 0;
+  for (const auto& m : s.model->materials) own_walls += m.name.rfind("room-", 0) == 0;
+  EXPECT_EQ(rooms, 12);
+  EXPECT_EQ(own_walls, 12);
+  // Each storey's floor 3 m above the one below, the roof on top only.
+  double top = 0;
+  for (const Vec3& p : s.model->positions) top = std::max(top, p.y);
+  EXPECT_NEAR(top, 3 * 3.0, 1e-12);
+  const ExampleScene one = storey_example(4);
+  std::size_t facade_faces_one = 0, facade_faces = 0;
+  for (const auto& f : one.model->faces)
+    facade_faces_one += one.model->materials[f.material].name == "facade";
+  for (const auto& f : s.model->faces)
+    facade_faces += s.model->materials[f.material].name == "facade";
+  EXPECT_LT(facade_faces, 3 * facade_faces_one);                      // two roofs fewer
+  EXPECT_NE(s.scene_json.find("\"room-03-04\""), std::string::npos);  // a sensor per room
+  EXPECT_NE(s.scene_json.find("\"room-03-04-wall\""), std::string::npos);
+  EXPECT_THROW(building_example(0, 4), InputError);
+  EXPECT_THROW(building_example(11, 20), InputError);
 }
 
 TEST(ExampleScenes, CommittedExamplesLoadWithTheirMaterials) {

@@ -176,6 +176,45 @@ inline Daylight daylight(int sky, double altitude_deg, double azimuth_deg, bool 
   return d;
 }
 
+struct BrightRoom {
+  double tau;
+  Rgb wall, floor, ceiling;
+};
+
+// A 6 × 4 × 3 m room, one 3 × 1.5 m window (glazed) in its south wall, and an exterior: the
+// south wall's outside face and a terrace in front of it, grey 0.3.
+inline Scene bright_room(const BrightRoom& r) {
+  SceneBuilder b(0.5);
+  auto material = [&](const std::string& name, const Rgb& rho) {
+    const MaterialId m = b.diffuse(name, 0.5);
+    b.scene().materials[m.value].reflectance = rho;
+    return m;
+  };
+  const MaterialId wall = material("wall", r.wall);
+  const MaterialId floor = material("floor", r.floor);
+  const MaterialId ceiling = material("ceiling", r.ceiling);
+  const MaterialId outside = b.diffuse("outside", 0.3, false);
+  auto window = [](const Vec3& c) { return c.x > 1.5 && c.x < 4.5 && c.z > 0.9 && c.z < 2.4; };
+  const std::vector<double> xs{0, 1.5, 4.5, 6}, zs{0, 0.9, 2.4, 3};
+  b.box(xs, {0, 4}, zs, true, [&](const Vec3& n, const Vec3& c) {
+    if (n.y > 0 && window(c)) return MaterialId::invalid();
+    return n.z > 0 ? floor : n.z < 0 ? ceiling : wall;
+  });
+  // The outside of the south wall, facing −y, around the window.
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+    for (std::size_t j = 0; j + 1 < zs.size(); ++j) {
+      const Vec3 c(0.5 * (xs[i] + xs[i + 1]), 0, 0.5 * (zs[j] + zs[j + 1]));
+      if (window(c)) continue;
+      b.quad({xs[i], 0, zs[j]}, {xs[i], 0, zs[j + 1]}, {xs[i + 1], 0, zs[j + 1]},
+             {xs[i + 1], 0, zs[j]}, outside);
+    }
+  b.quad({-2, -4, 0}, {8, -4, 0}, {8, 0, 0}, {-2, 0, 0}, outside);  // terrace, facing up
+  const MaterialId glass = b.glazing("glass", r.tau, true);
+  b.quad({1.5, 0, 0.9}, {1.5, 0, 2.4}, {4.5, 0, 2.4}, {4.5, 0, 0.9}, glass);
+  b.scene().sensors.push_back({"desk", {3, 2, 0.85}, {0, 0, 1}});
+  return b.scene();
+}
+
 struct Solved {
   Evaluation symbolic;  // the evaluator
   Evaluation exact;     // the reference solve on the same rows
