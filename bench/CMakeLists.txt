@@ -9,6 +9,11 @@ target_link_libraries(bench-eval-error PRIVATE ca_precompute ca_warnings CLI11::
 add_executable(bench-viewer-latency viewer_edit_latency.cpp)
 target_link_libraries(bench-viewer-latency PRIVATE ca_viewer ca_precompute ca_warnings CLI11::CLI11)
 
+# Edits with the incremental solve (docs/method.md, "The incremental solve").
+add_executable(bench-edit-latency edit_latency.cpp)
+target_link_libraries(bench-edit-latency PRIVATE ca_precompute ca_warnings CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+
 # The speed/accuracy trade (docs/tradeoff.md): each precompute runs as a child ca-precompute.
 add_executable(bench-tradeoff tradeoff.cpp tradeoff_plan.cpp child_process.cpp tradeoff_measure.cpp
   tradeoff_gpu.cpp tradeoff_report.cpp tradeoff_plot.cpp tradeoff_sweep.cpp)

@@ -394,12 +394,12 @@ bool IncrementalSolve::propagate_unknowns(Unknowns& u, std::uint64_t entry_budge
       }
     std::sort(block.begin(), block.end());
     ++stats_.rounds;
-    if (2 * cost < total) {
+    if (static_cast<double>(cost) <= options_.gather_share * static_cast<double>(total)) {
       // Few columns: shoot them one after another (serial, so in a fixed order).
       for (std::uint32_t j : block) {
-        const Rgb shot = u.r[j];
+        const Rgb shot = u.r[j] * options_.overshoot;
         u.x[j] += shot;
-        u.r[j] = Rgb{};
+        u.r[j] = u.r[j] * (1 - options_.overshoot);
         const Rgb reflected = rho_[j] * shot;
         for (std::uint64_t k = columns_.offsets[j]; k < columns_.offsets[j + 1]; ++k) {
           const TransportEntry& e = columns_.entries[k];
@@ -416,9 +416,10 @@ bool IncrementalSolve::propagate_unknowns(Unknowns& u, std::uint64_t entry_budge
     // Many: one gather over every row, each row summed on its own (any thread count).
     std::vector<Rgb> reflected(n);
     for (std::uint32_t j : block) {
-      reflected[j] = rho_[j] * u.r[j];
-      u.x[j] += u.r[j];
-      u.r[j] = Rgb{};
+      const Rgb shot = u.r[j] * options_.overshoot;
+      reflected[j] = rho_[j] * shot;
+      u.x[j] += shot;
+      u.r[j] = u.r[j] * (1 - options_.overshoot);
     }
     parallel_for(n, options_.threads, kReceiverChunk, [&](std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i)
@@ -459,11 +460,14 @@ double IncrementalSolve::delta_e_bound() const {
   for (std::size_t i = 0; i < model_.patch_count(); ++i) {
     if (model_.materials[model_.patch_material[i]].kind == MaterialKind::Glazing) continue;
     const Rgb& b = e.patch_radiosity[i];
-    const Rgb low(std::max(0.0, b.r - bound.r), std::max(0.0, b.g - bound.g),
-                  std::max(0.0, b.b - bound.b));
     const Lab at = linear_to_lab(b / white_);
-    worst = std::max({worst, ciede2000(at, linear_to_lab((b + bound) / white_)),
-                      ciede2000(at, linear_to_lab(low / white_))});
+    // Every corner of the box of colours the bound allows (light is never negative).
+    for (int corner = 0; corner < 8; ++corner) {
+      Rgb other;
+      for (int c = 0; c < 3; ++c)
+        other[c] = std::max(0.0, b[c] + ((corner >> c) & 1 ? bound[c] : -bound[c]));
+      worst = std::max(worst, ciede2000(at, linear_to_lab(other / white_)));
+    }
   }
   return worst;
 }

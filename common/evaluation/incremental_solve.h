@@ -38,7 +38,12 @@ struct IncrementalOptions {
   // Bound on the remaining error of every patch's radiosity, as a fraction of the white.
   double tolerance = 1e-3;
   // Shoot every patch whose unshot light is at least this fraction of the largest.
-  double block_fraction = 0.1;
+  double block_fraction = 0.5;
+  // A block whose columns hold more than this share of all transport entries is gathered over
+  // every row (in parallel) instead of shot column by column (in order).
+  double gather_share = 0.5;
+  // Shoot this multiple of a patch's residual (over-relaxation; 1: exactly what is there).
+  double overshoot = 1.3;
   int threads = 0;  // for the gathers and the direct light (0: all); results do not depend on it
 };
 

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 #include "common/evaluation/compare.h"
@@ -16,8 +17,10 @@
 namespace ca {
 namespace {
 
-Model precompute_with_default_bounces(const Scene& scene) {
+Model precompute_with_default_bounces(const Scene& scene,
+                                      std::optional<double> patch_size = std::nullopt) {
   PrecomputeSettings s = test::quick_settings();
+  if (patch_size) s.patch_size = patch_size;
   s.bounces = s.exact_bounces = PrecomputeSettings::preset_named("default").bounces;
   return run_precompute(scene, s, nullptr).model;
 }
@@ -125,8 +128,11 @@ TEST(IncrementalSolve, ThreeHundredRandomEditsStayCloseToAFreshSolve) {
     worst = std::max(
         worst, compare_evaluations(model, solve.evaluation(), fresh.evaluation()).max_delta_e);
   }
-  std::printf("300 edits: worst dE00 vs fresh %.4f; entries read %.3g incremental, %.3g fresh\n",
-              worst, double(entries), double(fresh_entries));
+  std::printf(
+      "300 edits (%zu patches, %zu entries): worst dE00 vs fresh %.4f; entries read %.3g "
+      "incremental, %.3g fresh\n",
+      model.patch_count(), model.patch_transport.entries.size(), worst, double(entries),
+      double(fresh_entries));
   EXPECT_LT(worst, 0.5);
   EXPECT_LT(entries, fresh_entries);  // edits propagate less than solving anew
 }
@@ -138,6 +144,7 @@ TEST(IncrementalSolve, SameBitsForAnyThreadCountAndAnyBudget) {
   auto run = [&](int threads, std::uint64_t budget) {
     IncrementalOptions o;
     o.threads = threads;
+    o.gather_share = 0.05;  // most rounds gather, in parallel
     MaterialState m = materials;
     Daylight day = d;
     IncrementalSolve solve(model, m, make_light_state(model, day, m), o);
