@@ -36,6 +36,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 const char* const kKinds[] = {"material-local", "material-global", "transmittance", "daylight"};
+// A transmittance edit is followed by a second one of the same glazing, as in a slider drag:
+// by then the pane's basis is up to date.
+const char* const kDrag = "transmittance-drag";
 constexpr double kRoomExtentM = 8;  // a material within a box of this diagonal is in one room
 
 double cpu_ms() {
@@ -93,7 +96,7 @@ ca::Daylight random_daylight(std::mt19937& rng) {
 
 // Applies one random edit of `kind` to the state; false if the model has nothing to edit.
 bool random_edit(const std::string& kind, const EditTargets& t, std::mt19937& rng,
-                 ca::MaterialState* m, ca::Daylight* d) {
+                 ca::MaterialState* m, ca::Daylight* d, std::uint32_t* glazing) {
   std::uniform_real_distribution<double> unit(0, 1);
   auto pick = [&](const std::vector<std::uint32_t>& from) { return from[rng() % from.size()]; };
   if (kind == "daylight") {
@@ -102,7 +105,8 @@ bool random_edit(const std::string& kind, const EditTargets& t, std::mt19937& rn
   }
   if (kind == "transmittance") {
     if (t.glazing.empty()) return false;
-    m->transmittance[pick(t.glazing)] = 0.05 + 0.9 * unit(rng);
+    *glazing = pick(t.glazing);
+    m->transmittance[*glazing] = 0.05 + 0.9 * unit(rng);
     return true;
   }
   const std::vector<std::uint32_t>& from = kind == "material-local" ? t.local : t.global;
@@ -142,7 +146,7 @@ struct Settings {
   double block_fraction = ca::IncrementalOptions{}.block_fraction;
   double gather_share = ca::IncrementalOptions{}.gather_share;
   double overshoot = ca::IncrementalOptions{}.overshoot;
-  std::uint64_t frame_entries = 4'000'000;
+  std::uint64_t frame_entries = 1'000'000;
   bool no_reference = false;
 };
 
@@ -156,6 +160,7 @@ nlohmann::ordered_json measure_edit(const ca::Model& model, ca::IncrementalSolve
   bool done = solve.propagate(s.frame_entries);
   const double first_wall = ms_since(t0), first_cpu = cpu_ms() - c0;
   r["first_frame_ms"] = first_wall;
+  r["first_frame_cpu_ms"] = first_cpu;
   r["bound_de00_first_frame"] = solve.delta_e_bound();  // not timed
   const double c1 = cpu_ms();
   const auto t1 = Clock::now();
@@ -193,17 +198,21 @@ void print_table(const std::string& file, const nlohmann::ordered_json& records,
   std::printf("\n%s, %d edits per kind, seed %u, tolerance %g, %d threads for wall times\n",
               file.c_str(), s.edits, s.seed, s.tolerance, s.threads);
   std::printf(
-      "| kind | n | CPU ms p50 / p95 | wall ms p50 / p95 | first frame ms p50 / p95 | max dE00 "
+      "| kind | n | CPU ms p50 / p95 | wall ms p50 / p95 | first frame wall (CPU) ms p50 / p95 | "
+      "max dE00 "
       "| p95 dE00 (p95) | rows touched p50 / of | full sweeps CPU ms p50 (max dE00) |\n"
       "|---|---|---|---|---|---|---|---|---|\n");
-  for (const char* kind : kKinds) {
-    std::vector<double> cpu, wall, first, max_de, p95_de, rows, full, full_de;
+  std::vector<const char*> kinds(std::begin(kKinds), std::end(kKinds));
+  kinds.insert(kinds.begin() + 3, kDrag);
+  for (const char* kind : kinds) {
+    std::vector<double> cpu, wall, first, first_cpu, max_de, p95_de, rows, full, full_de;
     double total = 0;
     for (const auto& r : records) {
       if (r["kind"] != kind) continue;
       cpu.push_back(r["latency_ms"]);
       wall.push_back(r["wall_ms"]);
       first.push_back(r["first_frame_ms"]);
+      first_cpu.push_back(r["first_frame_cpu_ms"]);
       rows.push_back(r["rows_touched"]);
       full.push_back(r["full_eval_ms"]);
       total = r["rows_total"];
@@ -215,10 +224,11 @@ void print_table(const std::string& file, const nlohmann::ordered_json& records,
     }
     if (cpu.empty()) continue;
     std::printf(
-        "| %s | %zu | %.2f / %.2f | %.2f / %.2f | %.2f / %.2f | %.3f | %.3f | %.0f / %.0f | %.1f "
+        "| %s | %zu | %.3g / %.3g | %.3g / %.3g | %.3g (%.3g) / %.3g (%.3g) | %.3f | %.3f | %.0f / %.0f | %.1f "
         "(%.3f) |\n",
         kind, cpu.size(), percentile(cpu, 0.5), percentile(cpu, 0.95), percentile(wall, 0.5),
-        percentile(wall, 0.95), percentile(first, 0.5), percentile(first, 0.95),
+        percentile(wall, 0.95), percentile(first, 0.5), percentile(first_cpu, 0.5),
+        percentile(first, 0.95), percentile(first_cpu, 0.95),
         max_de.empty() ? 0.0 : *std::max_element(max_de.begin(), max_de.end()),
         percentile(p95_de, 0.95), percentile(rows, 0.5), total, percentile(full, 0.5),
         full_de.empty() ? 0.0 : *std::max_element(full_de.begin(), full_de.end()));
@@ -253,12 +263,19 @@ int run(const Settings& s) {
   std::shuffle(order.begin(), order.end(), rng);
   nlohmann::ordered_json records = nlohmann::ordered_json::array();
   for (const std::string& kind : order) {
-    if (!random_edit(kind, targets, rng, &m, &d)) continue;
+    std::uint32_t glazing = 0;
+    if (!random_edit(kind, targets, rng, &m, &d, &glazing)) continue;
     const ca::LightState light = ca::make_light_state(model, d, m);
     nlohmann::ordered_json r;
     r["kind"] = kind;
     r.update(measure_edit(model, solve, m, light, s));
     records.push_back(r);
+    if (kind != "transmittance") continue;
+    m.transmittance[glazing] = std::clamp(m.transmittance[glazing] + 0.02, 0.0, 1.0);
+    nlohmann::ordered_json drag;
+    drag["kind"] = kDrag;
+    drag.update(measure_edit(model, solve, m, ca::make_light_state(model, d, m), s));
+    records.push_back(drag);
   }
   if (!s.json.empty())
     ca::write_file_atomically(s.json, [&](std::ostream& out) { out << records.dump(1) << "\n"; });

@@ -41,6 +41,13 @@ std::vector<Vec3> sensor_normals(const Model& model) {
 
 }  // namespace
 
+bool IncrementalSolve::supports(const Model& model) {
+  const Equations& eq = model.equations;
+  return model.patch_transport.offsets.size() == model.patch_count() + 1 &&
+         model.sensor_transport.offsets.size() == model.sensors.size() + 1 &&
+         eq.exact_bounces == eq.patches.bounce_groups - 1;
+}
+
 IncrementalSolve::IncrementalSolve(const Model& model, const MaterialState& materials,
                                    const LightState& light, const IncrementalOptions& options)
     : model_(model), options_(options), materials_(materials), light_(light) {
@@ -451,15 +458,19 @@ Rgb IncrementalSolve::error_bound() const {
   return bound;
 }
 
-double IncrementalSolve::delta_e_bound() const {
+double IncrementalSolve::delta_e_bound(std::size_t max_patches) const {
   if (!(white_ > 0)) return 0;
   const Rgb bound = error_bound();
   if (is_zero(bound)) return 0;
-  const Evaluation e = evaluation();
+  const std::size_t n = model_.patch_count();
+  const std::size_t stride = std::max<std::size_t>(1, n / std::max<std::size_t>(1, max_patches));
   double worst = 0;
-  for (std::size_t i = 0; i < model_.patch_count(); ++i) {
-    if (model_.materials[model_.patch_material[i]].kind == MaterialKind::Glazing) continue;
-    const Rgb& b = e.patch_radiosity[i];
+  for (std::size_t i = 0; i < n; i += stride) {
+    const std::uint32_t m = model_.patch_material[i];
+    const ModelMaterial& mat = model_.materials[m];
+    if (mat.kind == MaterialKind::Glazing) continue;
+    Rgb b = rho_[i] * (main_.x[i] + main_.r[i]);
+    if (mat.kind == MaterialKind::Emitter) b += mat.exitance * materials_.emitter_scale[m];
     const Lab at = linear_to_lab(b / white_);
     // Every corner of the box of colours the bound allows (light is never negative).
     for (int corner = 0; corner < 8; ++corner) {

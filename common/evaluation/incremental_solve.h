@@ -62,6 +62,8 @@ class IncrementalSolve {
   // bounce exact).
   IncrementalSolve(const Model& model, const MaterialState& materials, const LightState& light,
                    const IncrementalOptions& options = {});
+  // Whether the model has what the solve needs (the constructor's InputError otherwise).
+  static bool supports(const Model& model);
 
   // Takes the new state: seeds the residual with exactly what changed (nothing if nothing did).
   void edit(const MaterialState& materials, const LightState& light);
@@ -74,8 +76,8 @@ class IncrementalSolve {
   Rgb error_bound() const;
   double white() const { return white_; }  // lm/m² of luminance that the tolerance refers to
   // The bound as the largest CIEDE2000 it allows on any patch at the white's exposure (what the
-  // viewer shows as "±x ΔE00").
-  double delta_e_bound() const;
+  // viewer shows as "±x ΔE00"); over every patch, or over `max_patches` of them evenly strided.
+  double delta_e_bound(std::size_t max_patches = std::numeric_limits<std::size_t>::max()) const;
 
   // The current estimate (irradiance x + r, radiosity, sensors).
   Evaluation evaluation() const;
