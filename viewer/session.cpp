@@ -24,6 +24,8 @@ bool same_light(const DesignState& a, const DesignState& b) {
 }
 
 constexpr std::size_t kUndoLimit = 500;
+// Transport entries one progressive frame propagates (a few ms on one core).
+constexpr std::uint64_t kFrameEntries = 2'000'000;
 
 }  // namespace
 
@@ -244,10 +246,11 @@ bool ViewerSession::evaluate(Side& side, const DesignState& state) {
   const bool fresh = !side.evaluated || side.complete != complete;
   const bool light = fresh || !same_light(*side.evaluated, state);
   const bool materials = fresh || !same_materials(side.evaluated->materials, state.materials);
-  if (!light && !materials) return false;
+  if (!light && !materials) return side.cpu && progressive_ && side.cpu->refine(kFrameEntries);
   if (side.cpu) {
     side.cpu->update(state.materials,
-                     make_light_state(tables(), *dome_, state.light.daylight(), state.materials));
+                     make_light_state(tables(), *dome_, state.light.daylight(), state.materials),
+                     progressive_ ? kFrameEntries : CpuDisplay::kAll);
   } else {
     if (materials) side.gpu->set_materials(state.materials);
     if (light)
@@ -268,6 +271,15 @@ void ViewerSession::update() {
   if (any)
     last_update_ms_ =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+bool ViewerSession::converged() const {
+  return (!main_->cpu || main_->cpu->converged()) &&
+         (!compare_ || !compare_->cpu || compare_->cpu->converged());
+}
+
+double ViewerSession::error_bound_de00() const {
+  return main_->cpu && !main_->cpu->converged() ? main_->cpu->error_bound_de00() : 0.0;
 }
 
 // ---- The view ----
@@ -445,6 +457,7 @@ Readout ViewerSession::pick(int x, int y) {
 
 Evaluation ViewerSession::evaluation() {
   update();
+  if (main_->cpu) main_->cpu->refine();  // outputs are of the converged solution
   return main_->cpu ? main_->cpu->evaluation() : main_->gpu->read_back();
 }
 

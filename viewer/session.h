@@ -91,6 +91,12 @@ class ViewerSession {
   void update();
   bool cpu_evaluation() const { return cpu_model_ != nullptr; }
   double last_update_ms() const { return last_update_ms_; }  // of the last update that evaluated
+  // Progressive (the window): each update() propagates an edit by one frame's share and the
+  // next ones refine it, with error_bound_de00() shown meanwhile. Otherwise (scripts, headless)
+  // every update converges, so that screenshots do not depend on timing.
+  void set_progressive(bool on) { progressive_ = on; }
+  bool converged() const;
+  double error_bound_de00() const;  // of the main design; 0 when converged or without a bound
 
   // ---- The view ----
   ViewState& view() { return view_; }
@@ -163,6 +169,7 @@ class ViewerSession {
   int width_ = 0, height_ = 0, left_width_ = 0;
   RenderInfo info_;
   double last_update_ms_ = 0;
+  bool progressive_ = false;
 };
 
 }  // namespace ca

@@ -200,6 +200,7 @@ class App : public ScriptHost {
         imgui_(window_.handle) {
     if (options.debug) gl::enable_debug_output();
     session_ = std::make_unique<ViewerSession>(options.file, options.eval, &log, options.evaluator);
+    session_->set_progressive(options.script.empty());  // a script's screenshots wait
     glfwSetWindowTitle(window_.handle, ("ca-view — " + options.file).c_str());
     if (!options.script.empty())
       script_ = std::make_unique<ScriptRunner>(options.script, *session_, *this, log);
@@ -364,6 +365,10 @@ class App : public ScriptHost {
     if (ImGui::Button("Redo") && session_->can_redo()) session_->redo();
     ImGui::SameLine();
     ImGui::TextDisabled("update %.1f ms", session_->last_update_ms());
+    if (!session_->converged()) {
+      ImGui::SameLine();
+      ImGui::Text("±%.2f ΔE00", session_->error_bound_de00());
+    }
     readout();
     if (!message_.empty()) ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", message_.c_str());
     if (ImGui::BeginTabBar("tabs")) {

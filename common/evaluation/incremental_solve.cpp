@@ -16,6 +16,8 @@ constexpr std::size_t kReceiverChunk = 256;
 constexpr double kMaxDecay = 0.999;
 // The white is the 95th percentile over at most this many patches (evenly strided).
 constexpr std::size_t kWhiteSamples = 8192;
+// Propagation goes down to this fraction of the tolerance.
+constexpr double kTarget = 0.5;
 
 bool same_light(const LightState& a, const LightState& b) {
   return a.node_moment == b.node_moment && a.sky_tint == b.sky_tint &&
@@ -313,6 +315,7 @@ void IncrementalSolve::build_pane(PaneBasis& pane) {
   pane.u.r.assign(n, Rgb{});
   pane.u.in_active.assign(n, 0);
   pane.u.active.clear();
+  pane.u.propagating = false;
   pane.h0.assign(pane.receivers.size(), Rgb{});
   for (std::size_t k = 0; k < pane.receivers.size(); ++k) {
     const std::uint32_t i = pane.receivers[k];
@@ -386,9 +389,17 @@ bool IncrementalSolve::propagate_unknowns(Unknowns& u, std::uint64_t entry_budge
   const std::uint64_t start = stats_.entries;
   std::vector<double> weight;
   std::vector<std::uint32_t> block;
+  // Converged within the tolerance is left alone; once propagating, it goes down to half of it,
+  // so that small edits after (a τ drag's Δτ·r_b) stay within the tolerance without a round.
+  // (`propagating` carries that across calls, so that any split into calls ends alike.)
+  if (!u.propagating && unshot_max(u, &weight) <= options_.tolerance * white_) return true;
+  u.propagating = true;
   while (true) {
     const double largest = unshot_max(u, &weight);
-    if (largest <= options_.tolerance * white_) return true;
+    if (largest <= kTarget * options_.tolerance * white_) {
+      u.propagating = false;
+      return true;
+    }
     if (stats_.entries - start >= entry_budget) return false;
     // The block: every active patch within block_fraction of the largest, in index order.
     block.clear();
@@ -443,7 +454,7 @@ bool IncrementalSolve::propagate_unknowns(Unknowns& u, std::uint64_t entry_budge
 
 bool IncrementalSolve::converged() const {
   const Rgb b = error_bound();
-  return std::max({b.r, b.g, b.b}) <= options_.tolerance * white_;
+  return !main_.propagating && std::max({b.r, b.g, b.b}) <= options_.tolerance * white_;
 }
 
 // ---- results ----

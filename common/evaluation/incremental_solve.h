@@ -16,8 +16,8 @@
 //   work is split into calls, so the result is deterministic for a fixed tolerance.
 // - Bound: with G_ij = ρ_i F_ij μ_ij and q = ‖G‖∞ per channel (≤ the largest ρ_i · Σ_j F_ij),
 //   the reflected light ρ·(x + r) is within q/(1 − q) · max_i |ρ_i r_i| of the exact solution
-//   on every patch. Propagation stops when that is below `tolerance` × the white (the 95th
-//   percentile of patch luminance).
+//   on every patch. A state within `tolerance` × the white (the 95th percentile of patch
+//   luminance) is converged; propagation, once started, goes down to half of that.
 // - Exterior panes: a glazing whose τ appears alone in every direct-light monomial and in no
 //   transport entry lets in light that the room's solution depends on linearly, so its
 //   solution per unit τ (the pane's basis, solved when its τ is first edited) makes a τ edit one
@@ -90,6 +90,7 @@ class IncrementalSolve {
     std::vector<Rgb> x, r;
     std::vector<std::uint32_t> active;  // patches whose r may be non-zero
     std::vector<std::uint8_t> in_active;
+    bool propagating = false;  // started and not yet down to half the tolerance
   };
   struct PaneBasis {
     std::uint32_t material = 0;
