@@ -36,7 +36,7 @@ namespace ca {
 
 struct IncrementalOptions {
   // Bound on the remaining error of every patch's radiosity, as a fraction of the white.
-  double tolerance = 1e-3;
+  double tolerance = 2e-4;
   // Shoot every patch whose unshot light is at least this fraction of the largest.
   double block_fraction = 0.5;
   // A block whose columns hold more than this share of all transport entries is gathered over

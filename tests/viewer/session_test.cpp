@@ -19,7 +19,7 @@ std::uint32_t material(const Model& m, const std::string& name) {
   return 0;
 }
 
-// The CPU side is the incremental solve (converged to its bound, 1e-3 of the white), the GPU
+// The CPU side is the incremental solve (converged to its bound, 2e-4 of the white), the GPU
 // side the fixed sweeps with the tail closure: the same values to within both their errors.
 TEST(ViewerSession, GpuAndCpuEvaluationShowTheSameValues) {
   test::gl_context();
