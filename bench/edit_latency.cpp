@@ -224,7 +224,8 @@ void print_table(const std::string& file, const nlohmann::ordered_json& records,
     }
     if (cpu.empty()) continue;
     std::printf(
-        "| %s | %zu | %.3g / %.3g | %.3g / %.3g | %.3g (%.3g) / %.3g (%.3g) | %.3f | %.3f | %.0f / %.0f | %.1f "
+        "| %s | %zu | %.3g / %.3g | %.3g / %.3g | %.3g (%.3g) / %.3g (%.3g) | %.3f | %.3f | %.0f / "
+        "%.0f | %.1f "
         "(%.3f) |\n",
         kind, cpu.size(), percentile(cpu, 0.5), percentile(cpu, 0.95), percentile(wall, 0.5),
         percentile(wall, 0.95), percentile(first, 0.5), percentile(first_cpu, 0.5),
