@@ -237,6 +237,7 @@ ca_exit_code_test(ca-pathtrace @BAD_JSON@ --sensors ${PROJECT_BINARY_DIR}/test-o
 if(CA_BUILD_BENCH)
   ca_exit_code_test(bench-eval-error @BAD_H5@)
   ca_exit_code_test(bench-viewer-latency @BAD_H5@)
+  ca_exit_code_test(bench-edit-latency @BAD_H5@)
   ca_exit_code_test(bench-form-factors --bogus-alone --rays 0)
   ca_exit_code_test(bench-truth --scenes no-such-scene)
   ca_exit_code_test(bench-tradeoff --precompute ${PROJECT_BINARY_DIR}/no-such-tool --quick --out
