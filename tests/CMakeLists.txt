@@ -37,6 +37,7 @@ add_executable(precompute_tests
   precompute/model_scope_test.cpp
   precompute/light_scale_test.cpp
   precompute/tail_closure_test.cpp
+  precompute/incremental_solve_test.cpp
   precompute/pathtrace_test.cpp
   precompute/portal_culling_test.cpp
   precompute/half_space_clearance_test.cpp
@@ -280,6 +281,7 @@ ca_exit_code_test(ca-pathtrace @BAD_JSON@ --sensors ${PROJECT_BINARY_DIR}/test-o
 if(CA_BUILD_BENCH)
   ca_exit_code_test(bench-eval-error @BAD_H5@)
   ca_exit_code_test(bench-viewer-latency @BAD_H5@)
+  ca_exit_code_test(bench-edit-latency @BAD_H5@)
   ca_exit_code_test(bench-form-factors --bogus-alone --rays 0)
   ca_exit_code_test(bench-truth --scenes no-such-scene)
   ca_exit_code_test(bench-tradeoff --precompute ${PROJECT_BINARY_DIR}/no-such-tool --quick --out
