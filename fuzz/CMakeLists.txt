@@ -24,3 +24,8 @@ ca_fuzz_target(projector_calibration
   ${PROJECT_SOURCE_DIR}/viewer/projector_calibration.cpp
   ${PROJECT_SOURCE_DIR}/viewer/projector_compensation.cpp
   ${PROJECT_SOURCE_DIR}/viewer/camera.cpp)
+ca_fuzz_target(calibration_points
+  ${PROJECT_SOURCE_DIR}/viewer/calibration_points.cpp
+  ${PROJECT_SOURCE_DIR}/viewer/projector_calibration.cpp
+  ${PROJECT_SOURCE_DIR}/viewer/projector_compensation.cpp
+  ${PROJECT_SOURCE_DIR}/viewer/camera.cpp)
