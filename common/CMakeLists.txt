@@ -11,6 +11,7 @@ add_library(ca_common STATIC
   base/tool_main.cpp
   # scene/: scene.json, OBJ/MTL, triangles and patches, the examples
   scene/example_scenes.cpp
+  scene/grids.cpp
   scene/obj_reader.cpp
   scene/patches.cpp
   scene/region_mesher.cpp
@@ -38,6 +39,7 @@ add_library(ca_common STATIC
   evaluation/equations.cpp
   evaluation/eval_request.cpp
   evaluation/evaluator.cpp
+  evaluation/grid_stats.cpp
   evaluation/variant.cpp
 )
 target_include_directories(ca_common PUBLIC ${PROJECT_SOURCE_DIR})

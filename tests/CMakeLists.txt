@@ -2,6 +2,7 @@
 add_executable(common_tests
   common/error_test.cpp
   common/scene_test.cpp
+  common/grids_test.cpp
   common/photometry_test.cpp
   common/json_reader_test.cpp
   common/triangulate_test.cpp
@@ -230,6 +231,31 @@ add_test(NAME ca_eval.UnknownMaterialExitsWithMessage
   COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --material nosuch=#ffffff; echo exit=$?")
 set_tests_properties(ca_eval.UnknownMaterialExitsWithMessage PROPERTIES FIXTURES_REQUIRED eval_model
   PASS_REGULAR_EXPRESSION "no material \"nosuch\" in this file \\(materials: .*jamb.*exit=1")
+# Calculation grids on the window room (docs/scene-format.md, "grids"): a test copy of the
+# example with a 0.5 m grid on the work plane and sensors at three of its points.
+add_test(NAME grids.precompute_window_room
+  COMMAND ca-precompute ${CMAKE_CURRENT_SOURCE_DIR}/common/grid-window-room.json -q
+          -o ${PROJECT_BINARY_DIR}/grid-window-room.h5 --preset draft --patch-size 0.5 --rays 64)
+set_tests_properties(grids.precompute_window_room PROPERTIES FIXTURES_SETUP grid_model)
+add_test(NAME grids.WindowRoom COMMAND common_tests --gtest_also_run_disabled_tests
+  --gtest_filter=GridWindowRoom.*)
+set_tests_properties(grids.WindowRoom PROPERTIES FIXTURES_REQUIRED grid_model)
+add_test(NAME ca_eval.GridsCsv
+  COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --sky 1 --no-sun --grids ${PROJECT_BINARY_DIR}/grid-test.csv --grid-target 500 && cat ${PROJECT_BINARY_DIR}/grid-test.csv")
+set_tests_properties(ca_eval.GridsCsv PROPERTIES FIXTURES_REQUIRED grid_model
+  PASS_REGULAR_EXPRESSION "grid plane: E mean .* lx, U0 0\\.[0-9]+, [0-9.]+ % of the plane at >= 500 lx, DF mean .*grid,columns,rows,points,E_mean_lx,E_min_lx,E_max_lx,U0,target_lx,points_at_target_pct,area_at_target_pct,DF_mean_pct,DF_median_pct\nplane,10,8,80,[0-9.]+,[0-9.]+,[0-9.]+,0\\.[0-9]+,500,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+\n")
+add_test(NAME ca_eval.GridsWithoutOvercastSkyLeaveDaylightFactorEmpty
+  COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --sky 12 --grids ${PROJECT_BINARY_DIR}/grid-test-clear.csv && tail -1 ${PROJECT_BINARY_DIR}/grid-test-clear.csv")
+set_tests_properties(ca_eval.GridsWithoutOvercastSkyLeaveDaylightFactorEmpty PROPERTIES
+  FIXTURES_REQUIRED grid_model PASS_REGULAR_EXPRESSION "no daylight factor: it needs the CIE overcast sky.*plane,10,8,80,[^\n]*,,\n")
+add_test(NAME ca_eval.GridsOfModelWithoutGridsExitWithMessage
+  COMMAND sh -c "rm -f ${PROJECT_BINARY_DIR}/never-grids.csv ${PROJECT_BINARY_DIR}/never-sensors.csv; $<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --sensors ${PROJECT_BINARY_DIR}/never-sensors.csv --grids ${PROJECT_BINARY_DIR}/never-grids.csv; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/never-grids.csv && test ! -e ${PROJECT_BINARY_DIR}/never-sensors.csv && echo no-output")
+set_tests_properties(ca_eval.GridsOfModelWithoutGridsExitWithMessage PROPERTIES FIXTURES_REQUIRED eval_model
+  PASS_REGULAR_EXPRESSION "the model has no grids \\(scene.json \"grids\".*exit=1.*no-output")
+add_test(NAME ca_eval.BadGridTargetExitsWithMessage
+  COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/eval-test-window-room.h5 --grids ${PROJECT_BINARY_DIR}/never-grids.csv --grid-target 0; echo exit=$?")
+set_tests_properties(ca_eval.BadGridTargetExitsWithMessage PROPERTIES FIXTURES_REQUIRED eval_model
+  PASS_REGULAR_EXPRESSION "--grid-target: must be a positive illuminance in lx.*exit=1")
 
 # A clone alone passes: nothing that builds, tests or runs refers to a path outside the repository.
 add_test(NAME repo.NoPathsOutsideTheRepository

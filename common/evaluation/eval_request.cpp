@@ -67,6 +67,19 @@ void EvalOutputs::add_flags(CLI::App& app) {
   app.add_option("--sensors", sensor_csv, "write per-sensor illuminance (CSV)");
 }
 
+void GridRequest::add_flags(CLI::App& app) {
+  app.add_option("--grids", csv,
+                 "write per grid mean/min/max illuminance, U0, the share at the target and, "
+                 "under CIE sky 1 without sun, the daylight factor (CSV)");
+  app.add_option("--grid-target", target_lx, "target illuminance of the grids, lx")
+      ->capture_default_str();
+}
+
+void GridRequest::check() const {
+  if (!(target_lx > 0) || !std::isfinite(target_lx))
+    throw InputError("--grid-target: must be a positive illuminance in lx");
+}
+
 MaterialState EvalRequest::material_state(const Model& model) const {
   MaterialState s = MaterialState::defaults(model);
   for (const std::string& text : materials) {

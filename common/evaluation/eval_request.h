@@ -53,6 +53,16 @@ struct EvalOutputs {
   void add_flags(CLI::App& app);
 };
 
+// ca-eval's calculation grids (docs/scene-format.md, "grids"): their numbers to a CSV file.
+struct GridRequest {
+  std::string csv;         // --grids (empty: none)
+  double target_lx = 300;  // --grid-target
+
+  void add_flags(CLI::App& app);
+  // Throws InputError for a target that is not a positive illuminance.
+  void check() const;
+};
+
 // "2026-06-21 15:00 at 50.98 N 11.33 E" style description of the light, for logs.
 std::string describe(const Daylight& daylight);
 

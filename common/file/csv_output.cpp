@@ -60,6 +60,24 @@ void write_sensor_csv(const std::filesystem::path& path, const Model& model, con
   });
 }
 
+void write_grid_csv(const std::filesystem::path& path, const std::vector<GridStats>& grids) {
+  write_file_atomically(path, [&](std::ostream& out) {
+    out << "grid,columns,rows,points,E_mean_lx,E_min_lx,E_max_lx,U0,target_lx,"
+           "points_at_target_pct,area_at_target_pct,DF_mean_pct,DF_median_pct\n";
+    for (const GridStats& g : grids) {
+      out << csv_field(g.name)
+          << row(",%d,%d,%d,%.9g,%.9g,%.9g,%.6f,%.9g,%.6g,%.6g,", g.columns, g.rows,
+                 g.columns * g.rows, g.mean_lx, g.min_lx, g.max_lx, g.uniformity, g.target_lx,
+                 100 * g.points_at_target, 100 * g.area_at_target);
+      if (g.df_mean_pct)
+        out << row("%.9g,%.9g", *g.df_mean_pct, *g.df_median_pct);
+      else
+        out << ',';
+      out << '\n';
+    }
+  });
+}
+
 void write_outputs(const Model& model, const Evaluation& e, const std::filesystem::path& patch_csv,
                    const std::filesystem::path& sensor_csv, std::ostream& out) {
   if (!patch_csv.empty()) write_patch_csv(patch_csv, model, e);

@@ -6,8 +6,10 @@
 #include <iosfwd>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "common/evaluation/evaluator.h"
+#include "common/evaluation/grid_stats.h"
 #include "common/evaluation/model.h"
 
 namespace ca {
@@ -21,6 +23,11 @@ std::string csv_field(std::string_view text);
 void write_patch_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e);
 // sensor, x, y, z, nx, ny, nz, E_r, E_g, E_b, illuminance_lx
 void write_sensor_csv(const std::filesystem::path& path, const Model& model, const Evaluation& e);
+
+// grid, columns, rows, points, E_mean_lx, E_min_lx, E_max_lx, U0, target_lx,
+// points_at_target_pct, area_at_target_pct, DF_mean_pct, DF_median_pct (the last two empty
+// unless the light is the CIE overcast sky without the sun)
+void write_grid_csv(const std::filesystem::path& path, const std::vector<GridStats>& grids);
 
 // What both ca-eval and ca-reference do with a result: the CSV files that were asked for
 // (empty path: none) and one "sensor NAME: E lx" line per sensor on `out`.

@@ -11,6 +11,7 @@
 #include "common/colour/colour.h"
 #include "common/file/json_reader.h"
 #include "common/file/text_file.h"
+#include "common/scene/grids.h"
 #include "common/scene/obj_reader.h"
 #include "common/scene/triangulate.h"
 
@@ -375,6 +376,11 @@ void read_sensors(const JsonNode& root, const ModelFrame& frame, Scene* scene) {
     Sensor sensor;
     sensor.name = read_item_name(raw, "sensor", &seen);
     const JsonNode node = raw.owned_by("sensor " + quote(sensor.name));
+    if (parse_grid_point_name(sensor.name)) {
+      const JsonNode n = node.required("name");
+      n.fail(n.label() + " " + quote(sensor.name) +
+             ": names of the form NAME[i,j] are kept for the points of \"grids\"");
+    }
     sensor.position = frame.point(to_vec3(node.required("position").triple()));
     Vec3 normal = up_axis(scene->up);
     if (auto n = node.find("normal")) {
@@ -383,6 +389,115 @@ void read_sensors(const JsonNode& root, const ModelFrame& frame, Scene* scene) {
     }
     sensor.normal = frame.direction(normal);
     scene->sensors.push_back(sensor);
+  }
+}
+
+// ---- grids ----
+
+// A grid's plane from "corners" (a rectangle in model coordinates, corners in order around it).
+GridPlane read_grid_corners(const JsonNode& node, const ModelFrame& frame) {
+  const std::vector<JsonNode> corners = node.elements();
+  if (corners.size() != 4) {
+    node.fail(node.label() + " must list 4 corners [x, y, z] in order around the rectangle, got " +
+              std::to_string(corners.size()));
+  }
+  std::array<Vec3, 4> p;
+  for (std::size_t k = 0; k < 4; ++k) p[k] = frame.point(to_vec3(corners[k].triple()));
+  GridPlane plane;
+  plane.origin = p[0];
+  plane.u = p[1] - p[0];
+  plane.v = p[3] - p[0];
+  const double size = std::max(glm::length(plane.u), glm::length(plane.v));
+  const Vec3 n = glm::cross(plane.u, plane.v);
+  if (!(glm::length(n) > 1e-9 * size * size))
+    node.fail(node.label() + ": the corners lie on a line");
+  const Vec3 unit_n = glm::normalize(n);
+  const double tolerance = 1e-4 * size;
+  const double off_plane = std::abs(glm::dot(p[2] - p[0], unit_n));
+  if (off_plane > tolerance) {
+    node.fail(node.label() + " are not planar: the third corner is " + format_number(off_plane, 4) +
+              " m off the plane of the other three");
+  }
+  const double skew = glm::length(p[2] - (p[0] + plane.u + plane.v));
+  const double shear = std::abs(glm::dot(plane.u, plane.v)) / glm::length(plane.u);
+  if (skew > tolerance || shear > tolerance) {
+    node.fail(node.label() + " are not a rectangle (corners in order around it, right angles)");
+  }
+  // Facing the upper side; a vertical plane has none, so its "normal" must be given.
+  plane.normal = unit_n.z < 0 ? -unit_n : unit_n;
+  return plane;
+}
+
+// A horizontal grid's plane from "min", "max" (model horizontal axes) and "height" (model up).
+GridPlane read_grid_box(const JsonNode& node, const ModelFrame& frame, const std::string& up) {
+  const auto pair = [&](std::string_view key) {
+    const JsonNode n = node.required(key);
+    const std::vector<JsonNode> e = n.elements();
+    if (e.size() != 2) n.fail(n.label() + " must be [a, b] on the model's horizontal axes");
+    return std::array<double, 2>{e[0].number(), e[1].number()};
+  };
+  const std::array<double, 2> lo = pair("min"), hi = pair("max");
+  const double h = node.required("height").number();
+  for (int k = 0; k < 2; ++k) {
+    if (!(hi[k] > lo[k])) {
+      const JsonNode n = node.required("max");
+      n.fail(n.label() + " must be above \"min\" on both axes");
+    }
+  }
+  // Model coordinates: up "y" puts the horizontal axes on x and z, up "z" on x and y.
+  const auto model_point = [&](double a, double b) {
+    return up == "z" ? Vec3(a, b, h) : Vec3(a, h, b);
+  };
+  const Vec3 o = frame.point(model_point(lo[0], lo[1]));
+  GridPlane plane;
+  plane.origin = o;
+  plane.u = frame.point(model_point(hi[0], lo[1])) - o;
+  plane.v = frame.point(model_point(lo[0], hi[1])) - o;
+  plane.normal = Vec3(0, 0, 1);
+  return plane;
+}
+
+void read_grids(const JsonNode& root, const ModelFrame& frame, Scene* scene) {
+  const std::optional<JsonNode> grids = root.find("grids");
+  if (!grids) return;
+  std::map<std::string, int> seen;
+  for (const JsonNode& raw : grids->elements()) {
+    raw.expect_fields({"name", "corners", "min", "max", "height", "spacing", "border", "normal"},
+                      item_label(raw, "grid"));
+    const std::string name = read_item_name(raw, "grid", &seen);
+    const JsonNode node = raw.owned_by("grid " + quote(name));
+    if (name.find_first_of("[],") != std::string::npos) {
+      const JsonNode n = node.required("name");
+      n.fail(n.label() + " " + quote(name) + " must not contain '[', ']' or ','");
+    }
+    const bool has_corners = node.find("corners").has_value();
+    const bool has_box = node.find("min") || node.find("max") || node.find("height");
+    if (has_corners == has_box) {
+      node.fail("grid " + quote(name) + ": give either \"corners\" or \"min\", \"max\" and " +
+                "\"height\"");
+    }
+    GridPlane plane = has_corners ? read_grid_corners(node.required("corners"), frame)
+                                  : read_grid_box(node, frame, scene->up);
+    if (auto n = node.find("normal")) {
+      const Vec3 normal = to_vec3(n->triple());
+      if (!(glm::length(normal) > 0)) n->fail(n->label() + " must not be zero");
+      plane.normal = frame.direction(normal);
+    } else if (std::abs(plane.normal.z) < 1e-6) {
+      node.fail("grid " + quote(name) + ": the plane is vertical; give its \"normal\"");
+    }
+    GridSpec spec;
+    spec.name = name;
+    spec.at = node.loc();
+    spec.plane = plane;
+    const JsonNode spacing = node.required("spacing");
+    spec.spacing = spacing.number();
+    spec.spacing_at = spacing.loc();
+    spec.border_at = node.loc();
+    if (auto n = node.find("border")) {
+      spec.border = n->number();
+      spec.border_at = n->loc();
+    }
+    scene->grids.push_back(expand_grid(spec, &scene->sensors));
   }
 }
 
@@ -718,7 +833,7 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
     root.fail("the scene must be a JSON object {...}, got " + json_type_phrase(root.json()));
   }
   root.expect_fields({"geometry", "up", "scale", "north", "site", "ground", "patches", "materials",
-                      "lights", "sensors"},
+                      "lights", "sensors", "grids"},
                      "the scene");
 
   scene.geometry_file = read_geometry_path(root, scene_file);
@@ -730,6 +845,7 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
   const std::map<std::string, MaterialSpec> specs = read_material_specs(root);
   read_lights(root, frame, scene_file, &scene);
   read_sensors(root, frame, &scene);
+  read_grids(root, frame, &scene);
 
   const ObjModel model = read_model(root, scene.geometry_file);
   scene.warnings = model.warnings;

@@ -16,6 +16,7 @@
 #include "common/base/error.h"
 #include "common/base/types.h"
 #include "common/light/photometry.h"
+#include "common/scene/grids.h"
 
 namespace ca {
 
@@ -94,7 +95,8 @@ struct Scene {
   PatchSettings patches;
   std::vector<Material> materials;  // every material the model uses, MaterialId = index
   std::vector<PointLight> lights;
-  std::vector<Sensor> sensors;
+  std::vector<Sensor> sensors;  // as listed, then the points of each grid
+  std::vector<Grid> grids;      // their points are sensors [first_sensor, + point_count())
   Mesh mesh;
   DroppedTriangles dropped;
   // Things the user may want to know but that don't stop loading, each "file:line: what":
