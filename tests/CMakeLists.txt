@@ -243,7 +243,7 @@ set_tests_properties(grids.WindowRoom PROPERTIES FIXTURES_REQUIRED grid_model)
 add_test(NAME ca_eval.GridsCsv
   COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --sky 1 --no-sun --grids ${PROJECT_BINARY_DIR}/grid-test.csv --grid-target 500 && cat ${PROJECT_BINARY_DIR}/grid-test.csv")
 set_tests_properties(ca_eval.GridsCsv PROPERTIES FIXTURES_REQUIRED grid_model
-  PASS_REGULAR_EXPRESSION "grid plane: E mean .* lx, U0 0\\.[0-9]+, [0-9.]+ % of the plane at >= 500 lx, DF mean .*grid,columns,rows,points,E_mean_lx,E_min_lx,E_max_lx,U0,target_lx,points_at_target_pct,area_at_target_pct,DF_mean_pct,DF_median_pct\nplane,10,8,80,[0-9.]+,[0-9.]+,[0-9.]+,0\\.[0-9]+,500,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+\n")
+  PASS_REGULAR_EXPRESSION "grid plane: E mean [0-9.]+ lx \\(min [0-9.]+, max [0-9.]+\\), U0 0\\.[0-9]+, [0-9.]+ % of the plane at >= 500 lx, DF mean .*grid,columns,rows,points,E_mean_lx,E_min_lx,E_max_lx,U0,target_lx,points_at_target_pct,area_at_target_pct,DF_mean_pct,DF_median_pct\nplane,10,8,80,[0-9.]+,[0-9.]+,[0-9.]+,0\\.[0-9]+,500,[0-9.]+,[0-9.]+,[0-9.]+,[0-9.]+\n")
 add_test(NAME ca_eval.GridsWithoutOvercastSkyLeaveDaylightFactorEmpty
   COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --sky 12 --grids ${PROJECT_BINARY_DIR}/grid-test-clear.csv && tail -1 ${PROJECT_BINARY_DIR}/grid-test-clear.csv")
 set_tests_properties(ca_eval.GridsWithoutOvercastSkyLeaveDaylightFactorEmpty PROPERTIES

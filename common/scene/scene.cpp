@@ -378,8 +378,7 @@ void read_sensors(const JsonNode& root, const ModelFrame& frame, Scene* scene) {
     const JsonNode node = raw.owned_by("sensor " + quote(sensor.name));
     if (parse_grid_point_name(sensor.name)) {
       const JsonNode n = node.required("name");
-      n.fail(n.label() + " " + quote(sensor.name) +
-             ": names of the form NAME[i,j] are kept for the points of \"grids\"");
+      n.fail(n.owner_prefix() + "names of the form NAME[i,j] are kept for the points of \"grids\"");
     }
     sensor.position = frame.point(to_vec3(node.required("position").triple()));
     Vec3 normal = up_axis(scene->up);
