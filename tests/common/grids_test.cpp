@@ -293,9 +293,10 @@ TEST(GridStats, CsvHasOneRowPerGridAndEmptyDaylightFactorWithoutOvercastSky) {
 }
 
 // On the window room (tests/common/grid-window-room.json, precomputed by the CTest fixture
-// grids.precompute_window_room): the daylight factor at grid points against sensors placed at
-// the same points, and the grid's numbers against a hand computation from its points. Run by
-// CTest as grids.WindowRoom (it needs the fixture's file), hence disabled in the plain run.
+// grids.precompute_window_room), with a 3000 lm lamp on: the daylight factor at grid points
+// against sensors placed at the same points, and the grid's numbers against a hand computation
+// from its points. Run by CTest as grids.WindowRoom (it needs the fixture's file), hence
+// disabled in the plain run.
 TEST(GridWindowRoom, DISABLED_DaylightFactorMatchesSensorsAndNumbersMatchPoints) {
   const Model model = read_model(std::string(CA_BINARY_DIR) + "/grid-window-room.h5");
   const MaterialState materials = MaterialState::defaults(model);
@@ -307,29 +308,40 @@ TEST(GridWindowRoom, DISABLED_DaylightFactorMatchesSensorsAndNumbersMatchPoints)
   const std::vector<GridStats> stats =
       evaluate_grids(model, materials, overcast, light, e, {}, 300);
   ASSERT_EQ(stats.size(), 1u);
-  auto lux = [&](const std::string& name) {
+  // The daylight alone: the same light with the lamp off.
+  LightState daylight_only = light;
+  for (std::size_t k = 0; k < model.equations.lights.size(); ++k)
+    if (model.equations.lights[k].kind == LightKind::PointLight) daylight_only.light_values[k] = {};
+  const Evaluation sky = evaluate(model, materials, daylight_only);
+  auto lux = [&](const Evaluation& from, const std::string& name) {
     for (std::size_t s = 0; s < model.sensors.size(); ++s)
-      if (model.sensors[s].name == name) return e.sensor_irradiance[s].luminance();
+      if (model.sensors[s].name == name) return from.sensor_irradiance[s].luminance();
     throw std::runtime_error("no sensor " + name);
+  };
+  auto df = [&](const std::string& name) {
+    return 100 * lux(sky, name) / overcast.diffuse_horizontal_lx;
   };
   // Sensors at grid points: near the window, mid-room and in the back corner.
   for (const auto& [sensor, point] :
        {std::pair{"check-window", "plane[4,7]"}, std::pair{"check-middle", "plane[2,4]"},
         std::pair{"check-back", "plane[9,0]"}}) {
-    const double df_sensor = 100 * lux(sensor) / overcast.diffuse_horizontal_lx;
-    const double df_grid = 100 * lux(point) / overcast.diffuse_horizontal_lx;
-    std::printf("  %s DF %.3f %%, %s DF %.3f %%\n", sensor, df_sensor, point, df_grid);
-    EXPECT_NEAR(df_grid / df_sensor, 1, 0.05) << sensor;
+    std::printf("  %s DF %.3f %%, %s DF %.3f %%\n", sensor, df(sensor), point, df(point));
+    EXPECT_NEAR(df(point) / df(sensor), 1, 0.05) << sensor;
   }
-  // The numbers by hand from the 80 points.
-  std::vector<double> points;
-  for (int j = 0; j < 8; ++j)
-    for (int i = 0; i < 10; ++i) points.push_back(lux(grid_point_name("plane", i, j)));
-  double sum = 0;
+  // The numbers by hand from the 80 points: illuminance with the lamp, DF without it.
+  std::vector<double> points, dfs;
+  for (int j = 0; j < 8; ++j) {
+    for (int i = 0; i < 10; ++i) {
+      points.push_back(lux(e, grid_point_name("plane", i, j)));
+      dfs.push_back(df(grid_point_name("plane", i, j)));
+    }
+  }
+  double sum = 0, df_sum = 0;
   int at_target = 0;
-  for (double v : points) {
-    sum += v;
-    at_target += v >= 300 ? 1 : 0;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    sum += points[k];
+    df_sum += dfs[k];
+    at_target += points[k] >= 300 ? 1 : 0;
   }
   const double mean = sum / 80, lowest = *std::min_element(points.begin(), points.end());
   const GridStats& g = stats[0];
@@ -340,9 +352,10 @@ TEST(GridWindowRoom, DISABLED_DaylightFactorMatchesSensorsAndNumbersMatchPoints)
   EXPECT_GT(at_target, 0);  // the target splits the plane: the share means something
   EXPECT_LT(at_target, 80);
   ASSERT_TRUE(g.df_mean_pct);
-  EXPECT_NEAR(*g.df_mean_pct, mean / 100, 1e-9 * mean);
-  std::sort(points.begin(), points.end());
-  EXPECT_NEAR(*g.df_median_pct, (points[39] + points[40]) / 200, 1e-9);
+  EXPECT_GT(mean / 100, 1.1 * df_sum / 80);  // the lamp counts in E, so it would show in DF
+  EXPECT_NEAR(*g.df_mean_pct, df_sum / 80, 1e-9 * df_sum);
+  std::sort(dfs.begin(), dfs.end());
+  EXPECT_NEAR(*g.df_median_pct, (dfs[39] + dfs[40]) / 2, 1e-9);
   // The validated split-flux grid (docs/validation.md): mean DF 3.99 % at finer settings.
   EXPECT_NEAR(*g.df_mean_pct, 3.99, 0.4);
 }
