@@ -11,6 +11,7 @@ add_library(ca_common STATIC
   base/tool_main.cpp
   # scene/: scene.json, OBJ/MTL, triangles and patches, the examples
   scene/example_scenes.cpp
+  scene/grids.cpp
   scene/obj_reader.cpp
   scene/patches.cpp
   scene/region_mesher.cpp
@@ -40,6 +41,7 @@ add_library(ca_common STATIC
   evaluation/equations.cpp
   evaluation/eval_request.cpp
   evaluation/evaluator.cpp
+  evaluation/grid_stats.cpp
   evaluation/incremental_solve.cpp
   evaluation/variant.cpp
 )
