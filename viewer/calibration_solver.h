@@ -25,7 +25,7 @@ namespace ca {
 struct PointResidual {
   glm::dvec2 predicted{0.0};  // where the solution puts the model point, px
   glm::dvec2 residual{0.0};   // clicked − predicted, px
-  double depth_m = 0;    // along the projector's axis
+  double depth_m = 0;         // along the projector's axis
 };
 
 // Standard deviations from the covariance (1σ): `position_m` = √trace Σ_position,

@@ -4,8 +4,9 @@
 // curve and sRGB (viewer/tone_map.h), or false colour of luminance or illuminance with a
 // legend bar drawn into the image. Perspective views look through the glazing at the CIE sky,
 // the sun's disc and the ground, times the panes' transmittance, and add the direct sun per
-// pixel (docs/viewer.md "Through the window", "Direct sun per pixel"). Works in any current GL 4.5 context (headless EGL here,
-// a GLFW window later); draws into its own framebuffers and hands back the pixels.
+// pixel (docs/viewer.md "Through the window", "Direct sun per pixel"). Works in any current GL 4.5
+// context (headless EGL here, a GLFW window later); draws into its own framebuffers and hands back
+// the pixels.
 #pragma once
 
 #include <array>
