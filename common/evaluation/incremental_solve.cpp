@@ -160,16 +160,21 @@ void IncrementalSolve::classify_panes() {
   }
 }
 
+Rgb IncrementalSolve::radiosity(std::size_t i) const {
+  const std::uint32_t m = model_.patch_material[i];
+  const ModelMaterial& mat = model_.materials[m];
+  Rgb b = rho_[i] * (main_.x[i] + main_.r[i]);
+  if (mat.kind == MaterialKind::Emitter) b += mat.exitance * materials_.emitter_scale[m];
+  return b;
+}
+
 void IncrementalSolve::compute_white() {
   const std::size_t n = model_.patch_count();
   const std::size_t stride = std::max<std::size_t>(1, n / kWhiteSamples);
   std::vector<double> luminance;
   for (std::size_t i = 0; i < n; i += stride) {
-    const std::uint32_t m = model_.patch_material[i];
-    const ModelMaterial& mat = model_.materials[m];
-    if (mat.kind == MaterialKind::Glazing) continue;
-    Rgb b = rho_[i] * (main_.x[i] + main_.r[i]);
-    if (mat.kind == MaterialKind::Emitter) b += mat.exitance * materials_.emitter_scale[m];
+    if (model_.materials[model_.patch_material[i]].kind == MaterialKind::Glazing) continue;
+    const Rgb b = radiosity(i);
     luminance.push_back(b.luminance());
   }
   white_ = 0;
@@ -477,11 +482,8 @@ double IncrementalSolve::delta_e_bound(std::size_t max_patches) const {
   const std::size_t stride = std::max<std::size_t>(1, n / std::max<std::size_t>(1, max_patches));
   double worst = 0;
   for (std::size_t i = 0; i < n; i += stride) {
-    const std::uint32_t m = model_.patch_material[i];
-    const ModelMaterial& mat = model_.materials[m];
-    if (mat.kind == MaterialKind::Glazing) continue;
-    Rgb b = rho_[i] * (main_.x[i] + main_.r[i]);
-    if (mat.kind == MaterialKind::Emitter) b += mat.exitance * materials_.emitter_scale[m];
+    if (model_.materials[model_.patch_material[i]].kind == MaterialKind::Glazing) continue;
+    const Rgb b = radiosity(i);
     const Lab at = linear_to_lab(b / white_);
     // Every corner of the box of colours the bound allows (light is never negative).
     for (int corner = 0; corner < 8; ++corner) {

@@ -106,6 +106,8 @@ class IncrementalSolve {
   void build_columns();
   void classify_panes();
   void set_reflectances();
+  // The current estimate of patch i's radiosity: reflected plus emitted (not for panes).
+  Rgb radiosity(std::size_t i) const;
   void compute_white();
   void activate(Unknowns& u, std::uint32_t i) const;
   void seed_reflectance(std::uint32_t material, const Rgb& old_rho);
