@@ -196,7 +196,8 @@ struct TreeWalk {
     }
     if (dome.is_leaf(node_id)) {
       const Counts c =
-          open ? open_counts(node, node_id)
+          open ? unoccluded_counts(receiver, node.corners, seed, id, node_id.value,
+                                   &out->rays_unoccluded)
                : cast_node(scene, receiver, node.corners, seed, id, node_id.value, &out->rays);
       if (c.visible.empty()) return {};
       if (!straddles && c.visible.size() == 1 && c.visible[0].second == c.rays)
@@ -220,12 +221,6 @@ struct TreeWalk {
       if (results[k].state == State::Uniform)
         out->sky.push_back({children[k], results[k].glazing, 1.0});
     return {State::Mixed, {}};
-  }
-
-  // What cast_node would count in a leaf of an open receiver: every ray in front escapes.
-  Counts open_counts(const SkyNode& node, SkyNodeId node_id) {
-    return unoccluded_counts(receiver, node.corners, seed, id, node_id.value,
-                             &out->rays_unoccluded);
   }
 
   // The rays visit() would cast below a node (a culled one).
