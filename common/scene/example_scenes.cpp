@@ -121,6 +121,20 @@ Json weimar_site() {
   return site;
 }
 
+// The scene.json of a daylit example in Weimar: y up, north −z, metres, ground 0.2, 0.25 m
+// patches; the caller adds its materials, sizes and sensors.
+Json daylit_scene(const std::string& geometry_file) {
+  Json j;
+  j["geometry"] = geometry_file;
+  j["up"] = "y";
+  j["scale"] = 1.0;
+  j["north"] = triple(0, 0, -1);
+  j["site"] = weimar_site();
+  j["ground"]["reflectance"] = 0.2;
+  j["patches"]["size"] = 0.25;
+  return j;
+}
+
 Json sensor(const std::string& name, double x, double y, double z) {
   Json s;
   s["name"] = name;
@@ -253,14 +267,7 @@ ExampleScene window_room_example() {
   s.name = "window-room";
   s.geometry_file = "window-room.obj";
   s.model = b.take();
-  Json j;
-  j["geometry"] = s.geometry_file;
-  j["up"] = "y";
-  j["scale"] = 1.0;
-  j["north"] = triple(0, 0, -1);
-  j["site"] = weimar_site();
-  j["ground"]["reflectance"] = 0.2;
-  j["patches"]["size"] = 0.25;
+  Json j = daylit_scene(s.geometry_file);
   j["patches"]["per_material"]["jamb"] = 0.1;
   j["patches"]["per_material"]["facade"] = 0.5;
   j["materials"]["wall"] = colour(kWall);
@@ -513,14 +520,7 @@ ExampleScene stacked_storeys(int storeys, int rooms, bool own_walls, const std::
   s.name = name;
   s.geometry_file = s.name + ".obj";
   s.model = b.take();
-  Json j;
-  j["geometry"] = s.geometry_file;
-  j["up"] = "y";
-  j["scale"] = 1.0;
-  j["north"] = triple(0, 0, -1);
-  j["site"] = weimar_site();
-  j["ground"]["reflectance"] = 0.2;
-  j["patches"]["size"] = 0.25;
+  Json j = daylit_scene(s.geometry_file);
   // Sized so that 20 rooms make about 59,000 patches; the corridor and the outside coarser.
   j["patches"]["per_material"]["ceiling"] = 0.5;
   j["patches"]["per_material"]["corridor-wall"] = 0.5;
