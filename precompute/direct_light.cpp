@@ -68,10 +68,18 @@ struct Counts {
   }
 };
 
-// The visibility of one node: rays from every point of the receiver, jittered in the node.
+// The openings a ray must cross to escape, for a culled receiver: the culling and the
+// opening cones a node's cone meets (ReceiverCulling::misses); none for the other paths.
+struct RayFilter {
+  const ReceiverCulling* cull = nullptr;
+  std::span<const std::uint32_t> candidates;
+};
+
+// The visibility of one node: rays from every point of the receiver, jittered in the node. A
+// ray that the filter proves blocked is counted in `culled` instead of being cast.
 Counts cast_node(const RayScene& scene, const Receiver& r, const std::array<Vec3, 3>& corners,
-                 std::uint64_t seed, std::uint64_t id, std::uint64_t node,
-                 std::uint64_t* ray_count) {
+                 std::uint64_t seed, std::uint64_t id, std::uint64_t node, const RayFilter& filter,
+                 std::uint64_t* ray_count, std::uint64_t* culled) {
   Counts counts;
   int sample = 0;
   for (const Vec3& p : r.points) {
@@ -79,8 +87,13 @@ Counts cast_node(const RayScene& scene, const Receiver& r, const std::array<Vec3
       ++counts.rays;
       const Vec3 d = direction_in(corners, random_pair(sample_key(seed, id, node, sample)));
       if (glm::dot(d, r.normal) <= 0) continue;  // below the receiver's horizon
+      const Ray ray = scene.spawn_ray(p, r.normal, d);
+      if (filter.cull && filter.cull->misses(ray.origin, d, filter.candidates)) {
+        ++*culled;
+        continue;
+      }
       ++*ray_count;
-      const TracedRay t = scene.trace_through_glazing(scene.spawn_ray(p, r.normal, d));
+      const TracedRay t = scene.trace_through_glazing(ray);
       if (t.hit.escaped()) counts.add(t.glazing);
     }
   }
@@ -150,6 +163,12 @@ class ConeFilter {
     return cull_.culled(centre, half_angles_[node.value], parent, &lists_[level]);
   }
 
+  // After culled() said false for a node of `level`: the per-ray test within it.
+  RayFilter rays_of(int level) const {
+    if (!cull_.active()) return {};
+    return {&cull_, lists_[level]};
+  }
+
  private:
   const ReceiverCulling& cull_;
   const std::vector<double>& half_angles_;
@@ -198,7 +217,8 @@ struct TreeWalk {
       const Counts c =
           open ? unoccluded_counts(receiver, node.corners, seed, id, node_id.value,
                                    &out->rays_unoccluded)
-               : cast_node(scene, receiver, node.corners, seed, id, node_id.value, &out->rays);
+               : cast_node(scene, receiver, node.corners, seed, id, node_id.value,
+                           cones.rays_of(node.level), &out->rays, &out->rays_culled);
       if (c.visible.empty()) return {};
       if (!straddles && c.visible.size() == 1 && c.visible[0].second == c.rays)
         return {State::Uniform, c.visible[0].first};
@@ -238,6 +258,25 @@ struct TreeWalk {
   }
 };
 
+// The ground's leaves to trace, each with the opening cones its cone meets (for the per-ray
+// test of a culled receiver; empty otherwise).
+struct GroundLeaves {
+  std::vector<SkyNodeId> nodes;
+  std::vector<std::uint32_t> candidates;
+  std::vector<std::size_t> begin{0};  // leaf k's candidates: [begin[k], begin[k + 1])
+
+  void add(SkyNodeId node, const RayFilter& filter) {
+    nodes.push_back(node);
+    candidates.insert(candidates.end(), filter.candidates.begin(), filter.candidates.end());
+    begin.push_back(candidates.size());
+  }
+  RayFilter filter(std::size_t k, const ReceiverCulling& cull) const {
+    if (!cull.active()) return {};
+    return {&cull, std::span<const std::uint32_t>(candidates).subspan(
+                       begin[k], begin[k + 1] - begin[k])};
+  }
+};
+
 // The ground's leaves a receiver may see, in increasing order: the mirrored tree without the
 // subtrees behind the receiver or culled (their rays are added to `rays_culled`).
 struct GroundWalk {
@@ -247,7 +286,7 @@ struct GroundWalk {
   const std::vector<Vec3>& g1;
   std::uint64_t seed;
   std::uint64_t id;
-  std::vector<SkyNodeId>* leaves;
+  GroundLeaves* leaves;
   std::uint64_t* rays_culled;
 
   void visit(SkyNodeId node_id, bool culled) {
@@ -268,7 +307,7 @@ struct GroundWalk {
       return;
     }
     if (!culled) {
-      leaves->push_back(node_id);
+      leaves->add(node_id, cones.rays_of(node.level));
       return;
     }
     // What ground() would have cast into the leaf.
@@ -404,13 +443,14 @@ void DirectLight::ground(const Receiver& r, std::uint64_t id, const ReceiverCull
                          bool open, ReceiverDirectLight* out) const {
   // The ground's nodes are numbered after the sky's so that their rays differ.
   const std::uint64_t seed = settings_.seed ^ 0x6a09e667f3bcc909ull;
-  std::vector<SkyNodeId> leaves;
+  GroundLeaves leaves;
   ConeFilter cones(cull, half_angles_, dome_.leaf_level());
   GroundWalk walk{dome_, r, cones, g1_, seed, id, &leaves, &out->rays_culled};
   for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k)
     walk.visit(SkyNodeId(SkyDome::first_id(0).value + k), false);
   std::vector<std::pair<GlazingSymbol, double>> sums;
-  for (const SkyNodeId leaf : leaves) {
+  for (std::size_t k = 0; k < leaves.nodes.size(); ++k) {
+    const SkyNodeId leaf = leaves.nodes[k];
     const SkyNode& node = dome_.node(leaf);
     const auto corners = mirrored(node.corners);
     const Vec3& m = g1_[leaf.value];
@@ -418,7 +458,8 @@ void DirectLight::ground(const Receiver& r, std::uint64_t id, const ReceiverCull
     if (corners_in_front(corners, r.normal) == 0 || cosine <= 0) continue;
     const Counts c =
         open ? unoccluded_counts(r, corners, seed, id, leaf.value, &out->rays_unoccluded)
-             : cast_node(scene_, r, corners, seed, id, leaf.value, &out->rays);
+             : cast_node(scene_, r, corners, seed, id, leaf.value, leaves.filter(k, cull),
+                         &out->rays, &out->rays_culled);
     for (const auto& [symbol, count] : c.visible) {
       const double add = cosine * count / c.rays;
       auto it =

@@ -61,8 +61,9 @@ struct ReceiverDirectLight {
   std::vector<SkyVisibility> sky;  // sorted by node
   std::vector<DirectTerm> terms;   // sorted by (source, index, glazing)
   std::uint64_t rays = 0;
-  // Rays not cast because their dome node meets no opening (precompute/portal_culling.h):
-  // exactly the rays those nodes would have cast, all of which would have been blocked.
+  // Rays not cast because their dome node, or the ray itself, meets no opening
+  // (precompute/portal_culling.h): exactly the rays that would have been cast there, all of
+  // which would have been blocked.
   std::uint64_t rays_culled = 0;
   // Rays not cast because nothing lies in front of the receiver (HalfSpaceClearance): exactly
   // the rays that would have been cast, all of which would have escaped through no glazing.

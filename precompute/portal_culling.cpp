@@ -56,13 +56,15 @@ bool exterior(const RayScene& scene, const Patch& p) {
 
 }  // namespace
 
-ReceiverCulling::ReceiverCulling(std::vector<Vec3> axes, const std::vector<double>& half_angles)
-    : active_(true), axes_(std::move(axes)) {
-  CA_CHECK(axes_.size() == half_angles.size());
-  for (const double b : half_angles) {
-    CA_CHECK(b >= 0 && b <= kPi / 2);
-    cos_.push_back(std::cos(b));
-    sin_.push_back(std::sin(b));
+ReceiverCulling::ReceiverCulling(const std::vector<Cone>& cones) : active_(true) {
+  for (const Cone& c : cones) {
+    CA_CHECK(c.half_angle >= 0 && c.half_angle <= kPi / 2);
+    CA_CHECK(c.radius > 0);
+    axes_.push_back(c.axis);
+    cos_.push_back(std::cos(c.half_angle));
+    sin_.push_back(std::sin(c.half_angle));
+    centres_.push_back(c.centre);
+    radii_.push_back(c.radius);
   }
 }
 
@@ -90,6 +92,23 @@ bool ReceiverCulling::culled(const Vec3& axis, double half_angle,
   for (const std::uint32_t k : candidates)
     if (glm::dot(axis, axes_[k]) >= ca * cos_[k] - sa * sin_[k]) overlapping->push_back(k);
   return overlapping->empty();
+}
+
+bool ReceiverCulling::misses(const Vec3& origin, const Vec3& direction,
+                             std::span<const std::uint32_t> candidates) const {
+  if (!active_) return false;
+  for (const std::uint32_t k : candidates) {
+    const Vec3 to = centres_[k] - origin;
+    const double distance = glm::length(to);
+    // The sphere grown by the cones' angular margin at its distance.
+    const double reach = radii_[k] + kMarginRadians * distance;
+    if (distance <= reach) return false;  // the origin is within it
+    // The ray meets the ball when the sphere lies ahead and the line passes within reach of
+    // its centre (the cross product: no cancellation for a far sphere).
+    if (glm::dot(to, direction) > 0 && glm::length(glm::cross(to, direction)) <= reach)
+      return false;
+  }
+  return true;
 }
 
 PortalCulling::PortalCulling(const RayScene& scene, const PatchMesh& mesh)
@@ -137,21 +156,20 @@ ReceiverCulling PortalCulling::for_receiver(const Receiver& r) const {
   double rho = 0;
   for (const Vec3& o : origins) rho = std::max(rho, glm::length(o - centre));
   rho = rho * (1 + 1e-9) + scene_->ray_epsilon(centre);
-  std::vector<Vec3> axes;
-  std::vector<double> half_angles;
+  std::vector<ReceiverCulling::Cone> cones;
   for (const Opening& op : openings_.openings) {
     const Vec3 to = op.centre - centre;
-    const double reach = rho + op.radius * (1 + 1e-9) + scene_->ray_epsilon(op.centre);
+    const double radius = op.radius * (1 + 1e-9) + scene_->ray_epsilon(op.centre);
+    const double reach = rho + radius;
     // Wholly behind the receiver's plane: no ray in front of it gets there.
     if (glm::dot(r.normal, to) < -reach) continue;
     const double distance = glm::length(to);
     if (distance <= reach) return {};  // the receiver is near or within it: no culling
-    axes.push_back(to / distance);
     const double half = std::asin(reach / distance) + kMarginRadians;
     if (half > kPi / 2) return {};  // a hemisphere or more: nothing to cull
-    half_angles.push_back(half);
+    cones.push_back({to / distance, half, op.centre, radius});
   }
-  return ReceiverCulling(std::move(axes), half_angles);
+  return ReceiverCulling(cones);
 }
 
 std::vector<double> node_half_angles(const SkyDome& dome) {

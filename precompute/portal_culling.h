@@ -13,6 +13,9 @@
 // within the cone of axis q − c and half-angle asin((ρ + r)/|q − c|); a dome node lies in the
 // cone of its centre and the largest angle to its corners. A node is culled only when its
 // cone misses every opening's cone by a margin, so no ray into it can cross an opening.
+// Within a node that is not culled, a single ray is skipped when the ray itself misses every
+// opening sphere the node's cone meets (ReceiverCulling::misses): the same argument for one
+// origin and one direction instead of a ball and a cone.
 #pragma once
 
 #include <cstdint>
@@ -33,8 +36,15 @@ class ReceiverCulling {
  public:
   // Culls nothing.
   ReceiverCulling() = default;
-  // One cone per opening sphere: unit axis, half-angle (the margin included).
-  ReceiverCulling(std::vector<Vec3> axes, const std::vector<double>& half_angles);
+  // One cone per opening sphere: unit axis, half-angle (the margin included), and the sphere
+  // itself (centre, radius with the ray offset included).
+  struct Cone {
+    Vec3 axis;
+    double half_angle = 0;
+    Vec3 centre;
+    double radius = 0;
+  };
+  explicit ReceiverCulling(const std::vector<Cone>& cones);
 
   bool active() const { return active_; }
   // How many opening cones there are; they are numbered 0..cones() − 1.
@@ -48,11 +58,18 @@ class ReceiverCulling {
   // children, and a node is tested against the openings near its parent, not all of them.
   bool culled(const Vec3& axis, double half_angle, std::span<const std::uint32_t> candidates,
               std::vector<std::uint32_t>* overlapping) const;
+  // Whether the ray from `origin` (one of the receiver's ray origins) along unit `direction`
+  // misses every sphere of the opening cones `candidates` by a margin; with candidates those
+  // a node's cone meets, a ray into that node that misses them cannot cross an opening.
+  bool misses(const Vec3& origin, const Vec3& direction,
+              std::span<const std::uint32_t> candidates) const;
 
  private:
   bool active_ = false;
   std::vector<Vec3> axes_;         // unit, towards each opening sphere in front of the receiver
   std::vector<double> cos_, sin_;  // of its cone's half-angle (the margin included)
+  std::vector<Vec3> centres_;      // of each opening sphere
+  std::vector<double> radii_;      // of each opening sphere, the ray offset included
 };
 
 class PortalCulling {

@@ -199,6 +199,51 @@ TEST(PortalCulling, CulledNodesAreBlockedInTheWindowRoomExample) {
   expect_culled_nodes_blocked(window_room_example(), 4, 41);
 }
 
+// Single rays (ReceiverCulling::misses against every opening): a ray that misses every opening
+// sphere is blocked; some rays of each scene are skipped that way, and some escape.
+void expect_missing_rays_blocked(const Scene& scene, int points, int stride) {
+  const auto b = build(scene);
+  std::size_t skipped = 0, escaped = 0;
+  std::uint64_t h = 88172645463325252ull;
+  auto next = [&h] {
+    h ^= h << 13;
+    h ^= h >> 7;
+    h ^= h << 17;
+    return static_cast<double>(h >> 11) / 9007199254740992.0;
+  };
+  for (std::uint32_t i = 0; i < b->mesh.size(); i += stride) {
+    if (b->rays->is_glazing(PatchId(i))) continue;
+    const Receiver r = patch_receiver(b->mesh, PatchId(i), points);
+    const ReceiverCulling cull = b->culling->for_receiver(r);
+    if (!cull.active()) continue;
+    std::vector<std::uint32_t> all(cull.cones());
+    for (std::uint32_t k = 0; k < all.size(); ++k) all[k] = k;
+    for (const Vec3& p : r.points)
+      for (int k = 0; k < 64; ++k) {
+        // Uniform on the hemisphere in front.
+        const double z = next(), phi = 2 * kPi * next(), s = std::sqrt(1 - z * z);
+        Vec3 d(s * std::cos(phi), s * std::sin(phi), z);
+        if (glm::dot(d, r.normal) < 0) d = -d;
+        if (glm::dot(d, r.normal) <= 1e-9) continue;
+        const Ray ray = b->rays->spawn_ray(p, r.normal, d);
+        const bool out = b->rays->trace_through_glazing(ray).hit.escaped();
+        escaped += out ? 1 : 0;
+        if (!cull.misses(ray.origin, d, all)) continue;
+        ++skipped;
+        EXPECT_FALSE(out) << "patch " << i << " direction " << d.x << " " << d.y << " " << d.z;
+      }
+  }
+  EXPECT_GT(skipped, 0u);
+  EXPECT_GT(escaped, 0u);
+}
+
+TEST(PortalCulling, RaysThatMissEveryOpeningAreBlocked) {
+  expect_missing_rays_blocked(test::window_room(Window::Open), 4, 5);
+  expect_missing_rays_blocked(test::window_room(Window::Glazed, 0.6), 1, 3);
+  expect_missing_rays_blocked(box_without_face(3, 0.5), 4, 3);
+  expect_missing_rays_blocked(window_room_example(), 4, 37);
+}
+
 // With and without culling: the same entries and terms to the bit, and the rays not cast are
 // exactly those counted as culled.
 // `unoccluded` receives the rays saved on receivers with nothing in front of them.
