@@ -214,11 +214,10 @@ struct TreeWalk {
       return {State::Uniform, {}};
     }
     if (dome.is_leaf(node_id)) {
-      const Counts c =
-          open ? unoccluded_counts(receiver, node.corners, seed, id, node_id.value,
-                                   &out->rays_unoccluded)
-               : cast_node(scene, receiver, node.corners, seed, id, node_id.value,
-                           cones.rays_of(node.level), &out->rays, &out->rays_culled);
+      const Counts c = open ? unoccluded_counts(receiver, node.corners, seed, id, node_id.value,
+                                                &out->rays_unoccluded)
+                            : cast_node(scene, receiver, node.corners, seed, id, node_id.value,
+                                        cones.rays_of(node.level), &out->rays, &out->rays_culled);
       if (c.visible.empty()) return {};
       if (!straddles && c.visible.size() == 1 && c.visible[0].second == c.rays)
         return {State::Uniform, c.visible[0].first};
@@ -272,8 +271,8 @@ struct GroundLeaves {
   }
   RayFilter filter(std::size_t k, const ReceiverCulling& cull) const {
     if (!cull.active()) return {};
-    return {&cull, std::span<const std::uint32_t>(candidates).subspan(
-                       begin[k], begin[k + 1] - begin[k])};
+    return {&cull,
+            std::span<const std::uint32_t>(candidates).subspan(begin[k], begin[k + 1] - begin[k])};
   }
 };
 
