@@ -148,19 +148,20 @@ std::uint64_t subtree_samples(const SkyDome& dome, int level, const Receiver& r)
 // openings its parent's cone meets.
 class ConeFilter {
  public:
-  ConeFilter(const ReceiverCulling& cull, const std::vector<double>& half_angles, int levels)
-      : cull_(cull), half_angles_(half_angles), lists_(levels + 1) {
+  ConeFilter(const ReceiverCulling& cull, const std::vector<ReceiverCulling::NodeCone>& node_cones,
+             int levels)
+      : cull_(cull), node_cones_(node_cones), lists_(levels + 1) {
     all_.resize(cull.cones());
     for (std::uint32_t k = 0; k < all_.size(); ++k) all_[k] = k;
   }
 
-  // Whether the node (centre, level) is culled given its parent's list (`level` 0: all
-  // cones); on false, its own list is kept for its children.
-  bool culled(const Vec3& centre, SkyNodeId node, int level) {
+  // Whether the node (of `level`) is culled given its parent's list (`level` 0: all cones);
+  // on false, its own list is kept for its children.
+  bool culled(SkyNodeId node, int level) {
     if (!cull_.active()) return false;
     const std::span<const std::uint32_t> parent =
         level == 0 ? std::span<const std::uint32_t>(all_) : lists_[level - 1];
-    return cull_.culled(centre, half_angles_[node.value], parent, &lists_[level]);
+    return cull_.culled(node_cones_[node.value], parent, &lists_[level]);
   }
 
   // After culled() said false for a node of `level`: the per-ray test within it.
@@ -171,7 +172,7 @@ class ConeFilter {
 
  private:
   const ReceiverCulling& cull_;
-  const std::vector<double>& half_angles_;
+  const std::vector<ReceiverCulling::NodeCone>& node_cones_;  // the sky's or the ground's
   std::vector<std::uint32_t> all_;
   std::vector<std::vector<std::uint32_t>> lists_;  // per level: the cones the node meets
 };
@@ -203,7 +204,7 @@ struct TreeWalk {
     // behind it entirely (positive combinations of such vectors stay behind).
     if (in_front == 0 && glm::dot(node.centre, receiver.normal) <= 0) return {};
     // Blocked with no ray: the rays it would have cast all meet an opaque surface.
-    if (cones.culled(node.centre, node_id, node.level)) {
+    if (cones.culled(node_id, node.level)) {
       out->rays_culled += node_samples(node_id);
       return {};
     }
@@ -294,8 +295,7 @@ struct GroundWalk {
     bool behind = true;  // strictly, so that no leaf below has a corner in front
     for (const Vec3& c : corners) behind = behind && glm::dot(c, receiver.normal) < -1e-9;
     if (behind) return;
-    const Vec3 centre(node.centre.x, node.centre.y, -node.centre.z);
-    culled = culled || cones.culled(centre, node_id, node.level);
+    culled = culled || cones.culled(node_id, node.level);
     if (culled && wholly_in_front(corners, receiver.normal)) {
       // Every leaf below has its corners and its moment in front: all its samples count.
       *rays_culled += subtree_samples(dome, node.level, receiver);
@@ -388,7 +388,8 @@ DirectLight::DirectLight(const RayScene& scene, const PatchMesh& mesh, const Sky
   // A uniform sky of unit luminance has m1 = ∫ ω dω.
   const CieSky uniform(5, Vec3(0, 0, 1), SkyScale::zenith_luminance(1.0));
   g1_ = sky_moments(dome, uniform).m1;
-  half_angles_ = node_half_angles(dome);
+  sky_cones_ = node_cones(dome, false);
+  ground_cones_ = node_cones(dome, true);
   if (settings.cull_openings) {
     culling_ = PortalCulling(scene, mesh);
     clearance_ = HalfSpaceClearance(mesh);
@@ -429,7 +430,7 @@ bool DirectLight::front_is_clear(const Receiver& r) const {
 
 void DirectLight::sky_tree(const Receiver& r, std::uint64_t id, const ReceiverCulling& cull,
                            bool open, ReceiverDirectLight* out) const {
-  ConeFilter cones(cull, half_angles_, dome_.leaf_level());
+  ConeFilter cones(cull, sky_cones_, dome_.leaf_level());
   TreeWalk walk{scene_, dome_, r, settings_.seed, id, cones, open, out};
   for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k) {
     const SkyNodeId root(SkyDome::first_id(0).value + k);
@@ -443,7 +444,7 @@ void DirectLight::ground(const Receiver& r, std::uint64_t id, const ReceiverCull
   // The ground's nodes are numbered after the sky's so that their rays differ.
   const std::uint64_t seed = settings_.seed ^ 0x6a09e667f3bcc909ull;
   GroundLeaves leaves;
-  ConeFilter cones(cull, half_angles_, dome_.leaf_level());
+  ConeFilter cones(cull, ground_cones_, dome_.leaf_level());
   GroundWalk walk{dome_, r, cones, g1_, seed, id, &leaves, &out->rays_culled};
   for (std::uint32_t k = 0; k < SkyDome::level_size(0); ++k)
     walk.visit(SkyNodeId(SkyDome::first_id(0).value + k), false);

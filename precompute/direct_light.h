@@ -122,7 +122,8 @@ class DirectLight {
   std::vector<std::pair<PatchId, MaterialId>> emitter_patches_;
   DirectLightSettings settings_;
   std::vector<Vec3> g1_;
-  std::vector<double> half_angles_;  // per node: its cone about its centre
+  // Per node: its cone about its centre, and about its centre mirrored (the ground's).
+  std::vector<ReceiverCulling::NodeCone> sky_cones_, ground_cones_;
   PortalCulling culling_;
   HalfSpaceClearance clearance_;
 };

@@ -58,13 +58,14 @@ bool exterior(const RayScene& scene, const Patch& p) {
 
 ReceiverCulling::ReceiverCulling(const std::vector<Cone>& cones) : active_(true) {
   for (const Cone& c : cones) {
-    CA_CHECK(c.half_angle >= 0 && c.half_angle <= kPi / 2);
-    CA_CHECK(c.radius > 0);
+    CA_CHECK(c.everywhere || (c.half_angle >= 0 && c.half_angle <= kPi / 2));
+    CA_CHECK(c.reach > 0);
     axes_.push_back(c.axis);
-    cos_.push_back(std::cos(c.half_angle));
-    sin_.push_back(std::sin(c.half_angle));
+    cos_.push_back(c.everywhere ? -1.0 : std::cos(c.half_angle));
+    sin_.push_back(c.everywhere ? 0.0 : std::sin(c.half_angle));
     centres_.push_back(c.centre);
-    radii_.push_back(c.radius);
+    reach2_.push_back(c.reach * c.reach);
+    everywhere_.push_back(c.everywhere);
   }
 }
 
@@ -75,22 +76,21 @@ bool ReceiverCulling::culled(const Vec3& axis, double half_angle) const {
   for (std::size_t k = 0; k < axes_.size(); ++k) {
     // The cones meet when the angle between the axes is at most a + b (both ≤ π/2, so
     // cos is decreasing on [0, a + b] ⊂ [0, π]).
-    if (glm::dot(axis, axes_[k]) >= ca * cos_[k] - sa * sin_[k]) return false;
+    if (everywhere_[k] || glm::dot(axis, axes_[k]) >= ca * cos_[k] - sa * sin_[k]) return false;
   }
   return true;
 }
 
-bool ReceiverCulling::culled(const Vec3& axis, double half_angle,
-                             std::span<const std::uint32_t> candidates,
+bool ReceiverCulling::culled(const NodeCone& node, std::span<const std::uint32_t> candidates,
                              std::vector<std::uint32_t>* overlapping) const {
   overlapping->clear();
-  if (!active_ || half_angle > kPi / 2) {
+  if (!active_ || node.cos < 0) {
     overlapping->assign(candidates.begin(), candidates.end());
     return false;
   }
-  const double ca = std::cos(half_angle), sa = std::sin(half_angle);
   for (const std::uint32_t k : candidates)
-    if (glm::dot(axis, axes_[k]) >= ca * cos_[k] - sa * sin_[k]) overlapping->push_back(k);
+    if (everywhere_[k] || glm::dot(node.axis, axes_[k]) >= node.cos * cos_[k] - node.sin * sin_[k])
+      overlapping->push_back(k);
   return overlapping->empty();
 }
 
@@ -99,14 +99,13 @@ bool ReceiverCulling::misses(const Vec3& origin, const Vec3& direction,
   if (!active_) return false;
   for (const std::uint32_t k : candidates) {
     const Vec3 to = centres_[k] - origin;
-    const double distance = glm::length(to);
-    // The sphere grown by the cones' angular margin at its distance.
-    const double reach = radii_[k] + kMarginRadians * distance;
-    if (distance <= reach) return false;  // the origin is within it
+    const double distance2 = glm::dot(to, to);
+    if (distance2 <= reach2_[k]) return false;  // the origin is within its reach
     // The ray meets the ball when the sphere lies ahead and the line passes within reach of
     // its centre (the cross product: no cancellation for a far sphere).
-    if (glm::dot(to, direction) > 0 && glm::length(glm::cross(to, direction)) <= reach)
-      return false;
+    if (glm::dot(to, direction) <= 0) continue;
+    const Vec3 off = glm::cross(to, direction);
+    if (glm::dot(off, off) <= reach2_[k]) return false;
   }
   return true;
 }
@@ -161,15 +160,34 @@ ReceiverCulling PortalCulling::for_receiver(const Receiver& r) const {
     const Vec3 to = op.centre - centre;
     const double radius = op.radius * (1 + 1e-9) + scene_->ray_epsilon(op.centre);
     const double reach = rho + radius;
+    // For single rays: the sphere grown by the cones' angular margin at the farthest origin.
+    const double ray_reach = radius + kMarginRadians * (glm::length(to) + rho);
     // Wholly behind the receiver's plane: no ray in front of it gets there.
     if (glm::dot(r.normal, to) < -reach) continue;
     const double distance = glm::length(to);
-    if (distance <= reach) return {};  // the receiver is near or within it: no culling
-    const double half = std::asin(reach / distance) + kMarginRadians;
-    if (half > kPi / 2) return {};  // a hemisphere or more: nothing to cull
-    cones.push_back({to / distance, half, op.centre, radius});
+    const double half = distance <= reach ? kPi : std::asin(reach / distance) + kMarginRadians;
+    // Near or within it, seen over a hemisphere or more: it keeps every node.
+    if (half > kPi / 2)
+      cones.push_back({r.normal, 0, op.centre, ray_reach, true});
+    else
+      cones.push_back({to / distance, half, op.centre, ray_reach});
   }
   return ReceiverCulling(cones);
+}
+
+std::vector<ReceiverCulling::NodeCone> node_cones(const SkyDome& dome, bool ground) {
+  std::vector<ReceiverCulling::NodeCone> out;
+  out.reserve(dome.size());
+  const std::vector<double> half = node_half_angles(dome);
+  for (const SkyNode& n : dome.nodes()) {
+    const double a = half[out.size()];
+    const Vec3 axis = ground ? Vec3(n.centre.x, n.centre.y, -n.centre.z) : n.centre;
+    if (a > kPi / 2)
+      out.push_back({axis, -1, 0});
+    else
+      out.push_back({axis, std::cos(a), std::sin(a)});
+  }
+  return out;
 }
 
 std::vector<double> node_half_angles(const SkyDome& dome) {

@@ -37,12 +37,15 @@ class ReceiverCulling {
   // Culls nothing.
   ReceiverCulling() = default;
   // One cone per opening sphere: unit axis, half-angle (the margin included), and the sphere
-  // itself (centre, radius with the ray offset included).
+  // itself (centre, and its reach: its radius with the ray offset and the angular margin at
+  // the farthest ray origin included). A sphere near the receiver, seen over a hemisphere or
+  // more, meets every node (`everywhere`): no node is culled, single rays still are.
   struct Cone {
     Vec3 axis;
     double half_angle = 0;
     Vec3 centre;
-    double radius = 0;
+    double reach = 0;
+    bool everywhere = false;
   };
   explicit ReceiverCulling(const std::vector<Cone>& cones);
 
@@ -51,12 +54,17 @@ class ReceiverCulling {
   std::uint32_t cones() const { return static_cast<std::uint32_t>(axes_.size()); }
   // Whether no direction within `half_angle` of unit `axis` meets an opening.
   bool culled(const Vec3& axis, double half_angle) const;
+  // A node's cone for the test below: its unit axis and the cosine and sine of its half-angle.
+  struct NodeCone {
+    Vec3 axis;
+    double cos = 1, sin = 0;
+  };
   // The same among the opening cones `candidates` only; `overlapping` receives those that
   // meet the node's cone. Every direction of a node lies in its parent's spherical triangle,
   // so within its parent's cone: an opening cone that misses the parent's cone misses all of
   // the children's directions. The dome walks therefore pass each node's list down to its
   // children, and a node is tested against the openings near its parent, not all of them.
-  bool culled(const Vec3& axis, double half_angle, std::span<const std::uint32_t> candidates,
+  bool culled(const NodeCone& node, std::span<const std::uint32_t> candidates,
               std::vector<std::uint32_t>* overlapping) const;
   // Whether the ray from `origin` (one of the receiver's ray origins) along unit `direction`
   // misses every sphere of the opening cones `candidates` by a margin; with candidates those
@@ -69,7 +77,8 @@ class ReceiverCulling {
   std::vector<Vec3> axes_;         // unit, towards each opening sphere in front of the receiver
   std::vector<double> cos_, sin_;  // of its cone's half-angle (the margin included)
   std::vector<Vec3> centres_;      // of each opening sphere
-  std::vector<double> radii_;      // of each opening sphere, the ray offset included
+  std::vector<double> reach2_;     // the square of its reach
+  std::vector<bool> everywhere_;   // the cone meets every node
 };
 
 class PortalCulling {
@@ -99,5 +108,8 @@ class PortalCulling {
 
 // The half-angle of every node's cone about its centre, indexed by SkyNodeId::value.
 std::vector<double> node_half_angles(const SkyDome& dome);
+// Every node's cone (its centre mirrored below the horizon with `ground`), for
+// ReceiverCulling::culled; a node wider than a hemisphere gets the cosine −1.
+std::vector<ReceiverCulling::NodeCone> node_cones(const SkyDome& dome, bool ground);
 
 }  // namespace ca
