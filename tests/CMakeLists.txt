@@ -147,6 +147,7 @@ add_executable(viewer_tests
   viewer/session_test.cpp
   viewer/projector_loop_test.cpp
   viewer/projector_test.cpp
+  viewer/projector_gpu_test.cpp
   viewer/calibration_test.cpp
   viewer/projector_radiometry_test.cpp
   viewer/colour_card_test.cpp

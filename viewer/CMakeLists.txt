@@ -17,6 +17,7 @@ add_library(ca_viewer STATIC
   projector_calibration.cpp
   surface_reflectance.cpp
   projector.cpp
+  projector_gpu.cpp
   calibration_points.cpp
   calibration_solver.cpp
   calibration_request.cpp

@@ -290,4 +290,186 @@ void main() {
 )";
 }
 
+// ---- The projector image ----
+
+namespace {
+
+std::string projector_prelude() {
+  std::string s = "#version 450\nlayout(local_size_x = 64) in;\n";
+  s += "const int kBins = " + std::to_string(kProjectorBins) + ";\n";
+  s += R"(uniform uint count;
+uint invocation() { return gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x; }
+const float kPi = 3.14159265358979;
+const uint kNone = 0xffffffffu;
+// The histogram bin of an overreach: 0 for none (0), else 64 per octave about 1.
+int bin_of(float r) {
+  if (!(r > 0.0)) return 0;
+  return clamp(int(floor(log2(r) * 64.0)) + kBins / 2, 1, kBins - 1);
+}
+)";
+  return s;
+}
+
+}  // namespace
+
+std::string projector_corners() {
+  return projector_prelude() + buffer(kProjCornerOffsets, "readonly", "uint corner_offsets[]") +
+         buffer(kProjCornerPatches, "readonly", "uint corner_patches[]") +
+         buffer(kProjPatchArea, "readonly", "float patch_area[]") +
+         buffer(kProjDisplay, "readonly", "vec4 display[]") +
+         buffer(kProjCorners, "writeonly", "vec4 corners[]") + R"(
+void main() {
+  uint c = invocation();
+  if (c >= count) return;
+  vec4 sum = vec4(0.0);
+  float w = 0.0;
+  for (uint k = corner_offsets[c]; k < corner_offsets[c + 1u]; ++k) {
+    uint p = corner_patches[k];
+    sum += patch_area[p] * display[p];
+    w += patch_area[p];
+  }
+  corners[c] = w > 0.0 ? sum / w : display[c / 3u];
+}
+)";
+}
+
+std::string projector_designed() {
+  return projector_prelude() + buffer(kProjDisplay, "readonly", "vec4 display[]") +
+         buffer(kProjCorners, "readonly", "vec4 corners[]") +
+         buffer(kProjPixelPatch, "readonly", "uint pixel_patch[]") +
+         buffer(kProjWeights, "readonly", "vec4 weights[]") +
+         buffer(kProjSurface, "readonly", "vec4 surface[]") +
+         buffer(kProjSunFactor, "readonly", "float sun_factor[]") +
+         buffer(kProjReal, "readonly", "vec4 real_surface[]") +
+         buffer(kProjDesigned, "writeonly", "vec4 designed[]") +
+         buffer(kProjReach, "writeonly", "float reach[]") +
+         buffer(kProjHistogram, "coherent", "uint histogram[]") + R"(
+uniform bool smooth_shading;
+uniform vec3 sun_lx;    // the sun's normal illuminance per channel
+uniform vec3 white;     // the projector's full white, luminance 1
+uniform vec3 ambient;   // lx per channel
+uniform bool fit;       // count the overreach into the histogram
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  uint p = pixel_patch[i];
+  if (p == kNone) { reach[i] = -1.0; return; }
+  vec3 l;
+  if (smooth_shading) {
+    vec3 w = weights[i].xyz;
+    l = corners[3u * p].rgb * w.x + corners[3u * p + 1u].rgb * w.y + corners[3u * p + 2u].rgb * w.z;
+  } else {
+    l = display[p].rgb;
+  }
+  l = (l + surface[p].rgb * sun_lx * sun_factor[i]) / kPi;
+  designed[i] = vec4(l, 0.0);
+  vec4 r = real_surface[i];
+  vec3 reachable = r.rgb / kPi * (ambient + r.a * white);
+  float worst = 0.0;
+  for (int c = 0; c < 3; ++c)
+    if (reachable[c] > 1e-12) worst = max(worst, l[c] / reachable[c]);
+  reach[i] = worst;
+  if (fit) atomicAdd(histogram[bin_of(worst)], 1u);
+}
+)";
+}
+
+std::string projector_collect() {
+  return projector_prelude() + buffer(kProjReach, "readonly", "float reach[]") +
+         buffer(kProjCollected, "writeonly", "float collected[]") +
+         buffer(kProjCounters, "coherent", "uint counters[]") + R"(
+uniform int target_bin;
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  float r = reach[i];
+  if (r < 0.0 || bin_of(r) != target_bin) return;
+  collected[atomicAdd(counters[0], 1u)] = r;
+}
+)";
+}
+
+std::string projector_compensate() {
+  return projector_prelude() + buffer(kProjPixelPatch, "readonly", "uint pixel_patch[]") +
+         buffer(kProjReal, "readonly", "vec4 real_surface[]") +
+         buffer(kProjDesigned, "readonly", "vec4 designed[]") +
+         buffer(kProjResponse, "readonly", "float response[]") +
+         buffer(kProjCounters, "coherent", "uint counters[]") +
+         buffer(kProjPacked, "writeonly", "uint image_out[]") +
+         buffer(kProjFlags, "writeonly", "uint flags[]") + R"(
+uniform float scale;
+uniform int width, height;
+uniform vec3 white;
+uniform vec3 ambient;
+uniform int rows;      // response table rows; 0: the gamma curve
+uniform float gamma, black_level;
+const float kTiny = 1e-12;
+const float kSlack = 1e-6;  // float's round-off of the inversion (the CPU's double: 1e-9)
+// ProjectorResponse::light and input_for (viewer/projector_compensation.h).
+float light_of(int c, float i) {
+  i = clamp(i, 0.0, 1.0);
+  if (rows == 0) return black_level + (1.0 - black_level) * pow(i, gamma);
+  int k = 1;
+  while (k < rows - 1 && response[k] <= i) ++k;
+  float t = (i - response[k - 1]) / (response[k] - response[k - 1]);
+  int o = rows * (c + 1);
+  return response[o + k - 1] + t * (response[o + k] - response[o + k - 1]);
+}
+float input_for(int c, float light) {
+  if (rows == 0) {
+    float f = clamp((light - black_level) / (1.0 - black_level), 0.0, 1.0);
+    return pow(f, 1.0 / gamma);
+  }
+  int o = rows * (c + 1);
+  if (light <= response[o]) return 0.0;
+  if (light >= 1.0) return 1.0;
+  int k = 1;
+  while (response[o + k] < light) ++k;
+  float t = (light - response[o + k - 1]) / (response[o + k] - response[o + k - 1]);
+  return response[k - 1] + t * (response[k] - response[k - 1]);
+}
+uint byte_of(float v) { return uint(floor(clamp(v, 0.0, 1.0) * 255.0 + 0.5)); }
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  uint x = i % uint(width), y = i / uint(width);
+  uint bottom_up = (uint(height) - 1u - y) * uint(width) + x;
+  uint p = pixel_patch[i];
+  if (p == kNone) {
+    image_out[bottom_up] = 0xff000000u;
+    flags[i] = 0u;
+    return;
+  }
+  vec4 r = real_surface[i];
+  vec3 rho = r.rgb, target = designed[i].rgb * scale;
+  vec3 reachable = rho / kPi * (ambient + r.a * white);
+  // Too bright: dim the whole colour until its most demanding channel is reachable.
+  float dim = 1.0;
+  for (int c = 0; c < 3; ++c)
+    if (reachable[c] > kTiny && target[c] > reachable[c] * (1.0 + kSlack))
+      dim = min(dim, reachable[c] / target[c]);
+  bool bright = dim < 1.0, dark = false;
+  vec3 want = target * dim, signal = vec3(0.0);
+  for (int c = 0; c < 3; ++c) {
+    float gain = rho[c] / kPi * r.a * white[c];
+    if (gain <= kTiny) {
+      float fixed_light = rho[c] / kPi * ambient[c];
+      bright = bright || want[c] > fixed_light * (1.0 + kSlack) + kTiny;
+      dark = dark || want[c] < fixed_light * (1.0 - kSlack) - kTiny;
+      continue;
+    }
+    float light = (want[c] - rho[c] / kPi * ambient[c]) / gain;
+    float b = light_of(c, 0.0);
+    if (light < b - kSlack * max(1.0, abs(b))) dark = true;
+    signal[c] = input_for(c, min(light, 1.0));
+  }
+  image_out[bottom_up] = byte_of(signal.r) | (byte_of(signal.g) << 8) | (byte_of(signal.b) << 16) | 0xff000000u;
+  flags[i] = 1u | (bright ? 2u : 0u) | (dark ? 4u : 0u);
+  atomicAdd(counters[1], 1u);
+  if (bright) atomicAdd(counters[2], 1u);
+  if (dark) atomicAdd(counters[3], 1u);
+}
+)";
+}
+
 }  // namespace ca::shaders

@@ -51,4 +51,34 @@ std::string gather(bool fp64);  // per receiver: Σ_j F·μ(τ)·ρ_j·src_j ove
 std::string reduce_decay(bool fp64);  // per workgroup: Σ area·ρ·last and Σ area·ρ·before
 std::string finalise(bool fp64);      // per receiver: totals, tail, radiosity, display values
 
+// ---- The projector image (viewer/projector_gpu.h), float ----
+
+enum ProjectorBinding : unsigned {
+  kProjCornerOffsets = 0,
+  kProjCornerPatches = 1,
+  kProjPatchArea = 2,
+  kProjDisplay = 3,     // per patch vec4: radiosity without the direct sun, lx
+  kProjCorners = 4,     // per patch corner vec4: the smooth values
+  kProjPixelPatch = 5,  // per projector pixel: the diffuse patch it lights, or 0xffffffff
+  kProjWeights = 6,     // per pixel vec4: barycentric weights of the lit point
+  kProjSurface = 7,     // per patch vec4: the design's reflectance, τ
+  kProjSunFactor = 8,   // per pixel: cos × visibility × τ towards the sun
+  kProjReal = 9,        // per pixel vec4: the real surface's reflectance, full white lx
+  kProjDesigned = 10,   // per pixel vec4: the designed radiance, cd/m²
+  kProjReach = 11,      // per pixel: max_c designed / reachable (−1: no surface)
+  kProjHistogram = 12,  // kProjectorBins counts of reach by bin
+  kProjCollected = 13,  // the reaches of one bin
+  kProjCounters = 14,   // collected, surface pixels, too bright, too dark
+  kProjResponse = 15,   // a response table: inputs, then the light of r, g, b
+  kProjPacked = 16,     // per pixel RGBA8 in GL's row order (bottom row first)
+  kProjFlags = 17,      // per pixel, top row first: 1 surface, 2 too bright, 4 too dark
+};
+
+inline constexpr int kProjectorBins = 4096;  // 64 per octave of the overreach, 2^-32 .. 2^32
+
+std::string projector_corners();     // per patch corner: the area-weighted smooth value
+std::string projector_designed();    // per pixel: designed radiance, overreach, histogram
+std::string projector_collect();     // per pixel: the overreaches in one histogram bin
+std::string projector_compensate();  // per pixel: the compensated input (docs/projector.md)
+
 }  // namespace ca::shaders

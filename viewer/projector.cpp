@@ -10,6 +10,7 @@
 #include "common/file/json_reader.h"
 #include "common/file/model_file.h"
 #include "viewer/headless.h"
+#include "viewer/projector_gpu.h"
 
 namespace ca {
 
@@ -84,7 +85,14 @@ void put(Image* image, std::size_t i, const Rgb& c) {
   for (int k = 0; k < 3; ++k) image->rgba[4 * i + k] = to_byte(c[k]);
 }
 
-void check_settings(const ProjectorSettings& s) {
+}  // namespace
+
+Rgb mask_colour(bool too_bright, bool too_dark, const Rgb& shown) {
+  return too_bright ? (too_dark ? Rgb(1, 0, 1) : Rgb(1, 0, 0))
+                    : (too_dark ? Rgb(0, 0, 1) : Rgb::gray(0.6 * shown.luminance()));
+}
+
+void check_projector_settings(const ProjectorSettings& s) {
   if (!(s.ambient_lx >= 0) || !std::isfinite(s.ambient_lx))
     throw InputError("--ambient: the ambient illuminance must be 0 or more lx, got " +
                      format_number(s.ambient_lx));
@@ -97,6 +105,8 @@ void check_settings(const ProjectorSettings& s) {
     throw InputError("--projector-fit: the fraction within reach must be in (0, 1], got " +
                      format_number(s.fit_fraction));
 }
+
+namespace {
 
 std::string percent(std::size_t part, std::size_t whole) {
   return format_number(whole ? 100.0 * double(part) / double(whole) : 0.0, 3) + "%";
@@ -117,6 +127,7 @@ ProjectorView::ProjectorView(const Model& tables, const ProjectorCalibration& ca
 
   const std::size_t n = rays.size();
   patch_.assign(n, kNone);
+  texel_.assign(n, kNone);
   weights_.assign(n, glm::vec3(0));
   full_white_lx_.assign(n, 0);
   const double pixel_flux = calibration_.output.flux_lm / double(n);
@@ -126,7 +137,8 @@ ProjectorView::ProjectorView(const Model& tables, const ProjectorCalibration& ca
     const long ix = std::lround(std::floor(pinhole_.fx * r.x + pinhole_.cx + 0.5));
     const long iy = std::lround(std::floor(pinhole_.fy * r.y + pinhole_.cy + 0.5));
     if (ix < 0 || iy < 0 || ix >= pinhole_.width || iy >= pinhole_.height) continue;
-    const std::uint32_t p = info.patch_ids[std::size_t(iy) * pinhole_.width + std::size_t(ix)];
+    const std::size_t texel = std::size_t(iy) * pinhole_.width + std::size_t(ix);
+    const std::uint32_t p = info.patch_ids[texel];
     if (p == kNone) continue;
     // Where the pixel's ray meets the patch's plane: the lit point, its distance and angle.
     const Vec3 dir = calibration_.direction(r);
@@ -138,6 +150,7 @@ ProjectorView::ProjectorView(const Model& tables, const ProjectorCalibration& ca
     const auto& v = tables.patch_vertices[p];
     const Vec3 point = calibration_.position + dir * t;
     patch_[i] = p;
+    texel_[i] = static_cast<std::uint32_t>(texel);
     weights_[i] = glm::vec3(
         barycentric(point, tables.vertices[v[0]], tables.vertices[v[1]], tables.vertices[v[2]]));
     const double intensity = pixel_flux / calibration_.pixel_solid_angle(r);  // cd
@@ -155,19 +168,24 @@ Rgb ProjectorView::designed_radiance(std::size_t i, const std::vector<Rgb>& patc
          (*corner_radiance)[3 * p + 2] * w.z;
 }
 
-ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation& evaluation,
-                                    const SurfaceReflectance& surface,
-                                    const ProjectorSettings& settings) {
-  check_settings(settings);
-  const Model& m = view.tables();
-  CA_CHECK_EQ(evaluation.patch_radiosity.size(), m.patch_count());
-  std::vector<Rgb> radiance(m.patch_count());
-  for (std::size_t p = 0; p < radiance.size(); ++p)
-    radiance[p] = evaluation.patch_radiosity[p] / kPi;
-  std::vector<Rgb> corners;
-  if (settings.shading == Shading::Smooth) corners = corner_values(m, view.corners(), radiance);
-  const std::vector<Rgb>* corner_ptr = settings.shading == Shading::Smooth ? &corners : nullptr;
+std::vector<float> ProjectorView::sun_factors(Renderer& renderer) const {
+  const std::vector<float> drawn =
+      renderer.sun_factors(calibration_.camera(pinhole_), pinhole_.width, pinhole_.height);
+  std::vector<float> out(patch_.size(), 0.0f);
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (texel_[i] != kNone) out[i] = drawn[texel_[i]];
+  return out;
+}
 
+namespace {
+
+// The compensation of every pixel on a diffuse surface, from its designed radiance.
+template <class Designed>
+ProjectorFrame compensate_pixels(const ProjectorView& view, const Designed& designed_at,
+                                 const std::vector<Rgb>& irradiance,
+                                 const SurfaceReflectance& surface,
+                                 const ProjectorSettings& settings) {
+  const Model& m = view.tables();
   const ProjectorOutput& output = view.calibration().output;
   const Rgb ambient =
       settings.ambient_tint / settings.ambient_tint.luminance() * settings.ambient_lx;
@@ -191,25 +209,23 @@ ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation&
   if (!settings.scale) {
     std::vector<double> reach;
     for (std::size_t i = 0; i < n; ++i)
-      if (lit(i))
-        reach.push_back(
-            overreach(sample_at(i), output, view.designed_radiance(i, radiance, corner_ptr)));
+      if (lit(i)) reach.push_back(overreach(sample_at(i), output, designed_at(i)));
     frame.scale = fit_scale(std::move(reach), settings.fit_fraction);
   }
   std::vector<ViewSample> seen;
   for (std::size_t i = 0; i < n; ++i)
-    if (lit(i))
-      seen.push_back({view.designed_radiance(i, radiance, corner_ptr),
-                      evaluation.patch_irradiance[view.patch_ids()[i]], true});
+    if (lit(i)) seen.push_back({designed_at(i), irradiance[view.patch_ids()[i]], true});
   frame.preview_display = choose_display_mapping(settings.display, settings.exposure, seen);
   frame.preview_ev = frame.preview_display.ev;
 
   frame.input = blank(w, h);
   frame.mask = blank(w, h);
   frame.preview = blank(w, h);
+  frame.designed.assign(3 * n, 0.0f);
   for (std::size_t i = 0; i < n; ++i) {
     if (!lit(i)) continue;
-    const Rgb designed = view.designed_radiance(i, radiance, corner_ptr);
+    const Rgb designed = designed_at(i);
+    for (int k = 0; k < 3; ++k) frame.designed[3 * i + k] = static_cast<float>(designed[k]);
     const Compensation c = compensate(sample_at(i), output, designed * frame.scale);
     ++frame.surface_pixels;
     frame.too_bright += c.too_bright;
@@ -217,17 +233,79 @@ ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation&
     put(&frame.input, i, c.input);
     const Rgb shown = frame.preview_display.display(designed);
     put(&frame.preview, i, shown);
-    const Rgb grey = Rgb::gray(0.6 * shown.luminance());
-    put(&frame.mask, i,
-        c.too_bright ? (c.too_dark ? Rgb(1, 0, 1) : Rgb(1, 0, 0))
-                     : (c.too_dark ? Rgb(0, 0, 1) : grey));
+    put(&frame.mask, i, mask_colour(c.too_bright, c.too_dark, shown));
   }
   return frame;
 }
 
+}  // namespace
+
+ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation& evaluation,
+                                    const SurfaceReflectance& surface,
+                                    const ProjectorSettings& settings) {
+  check_projector_settings(settings);
+  const Model& m = view.tables();
+  CA_CHECK_EQ(evaluation.patch_radiosity.size(), m.patch_count());
+  std::vector<Rgb> radiance(m.patch_count());
+  for (std::size_t p = 0; p < radiance.size(); ++p)
+    radiance[p] = evaluation.patch_radiosity[p] / kPi;
+  std::vector<Rgb> corners;
+  if (settings.shading == Shading::Smooth) corners = corner_values(m, view.corners(), radiance);
+  const std::vector<Rgb>* corner_ptr = settings.shading == Shading::Smooth ? &corners : nullptr;
+  return compensate_pixels(
+      view, [&](std::size_t i) { return view.designed_radiance(i, radiance, corner_ptr); },
+      evaluation.patch_irradiance, surface, settings);
+}
+
+ProjectorDesign projector_design(const ProjectorView& view, const DisplaySource& source,
+                                 Renderer& renderer) {
+  const std::size_t patches = view.tables().patch_count();
+  std::vector<float> display(4 * patches), surface(4 * patches);
+  if (patches > 0) {
+    source.patch_display().download(0, display.size() * 4, display.data());
+    source.patch_surface().download(0, surface.size() * 4, surface.data());
+  }
+  ProjectorDesign d;
+  for (std::size_t p = 0; p < patches; ++p) {
+    d.display.emplace_back(display[4 * p], display[4 * p + 1], display[4 * p + 2]);
+    d.reflectance.emplace_back(surface[4 * p], surface[4 * p + 1], surface[4 * p + 2]);
+  }
+  d.irradiance = source.patch_irradiance();
+  d.sun_lx = source.display_sun().normal_lx;
+  d.sun_factor = view.sun_factors(renderer);
+  return d;
+}
+
+Rgb designed_radiance(const ProjectorView& view, const ProjectorDesign& design, std::size_t i,
+                      const std::vector<Rgb>* corner_radiance) {
+  const std::uint32_t p = view.patch_ids()[i];
+  std::vector<Rgb> none;
+  const Rgb surfaces =
+      corner_radiance ? view.designed_radiance(i, none, corner_radiance) : design.display[p] / kPi;
+  const double f = design.sun_factor[i];
+  return surfaces + design.reflectance[p] * design.sun_lx * (f / kPi);
+}
+
+ProjectorFrame compensate_projector(const ProjectorView& view, const ProjectorDesign& design,
+                                    const SurfaceReflectance& surface,
+                                    const ProjectorSettings& settings) {
+  check_projector_settings(settings);
+  const Model& m = view.tables();
+  CA_CHECK_EQ(design.display.size(), m.patch_count());
+  CA_CHECK_EQ(design.sun_factor.size(), view.patch_ids().size());
+  std::vector<Rgb> radiance(m.patch_count());
+  for (std::size_t p = 0; p < radiance.size(); ++p) radiance[p] = design.display[p] / kPi;
+  std::vector<Rgb> corners;
+  if (settings.shading == Shading::Smooth) corners = corner_values(m, view.corners(), radiance);
+  const std::vector<Rgb>* corner_ptr = settings.shading == Shading::Smooth ? &corners : nullptr;
+  return compensate_pixels(
+      view, [&](std::size_t i) { return designed_radiance(view, design, i, corner_ptr); },
+      design.irradiance, surface, settings);
+}
+
 ProjectorFrame render_projector_image(const ProjectorRequest& request, std::ostream* log) {
   if (request.png.empty()) throw InputError("--projector-out: give the PNG to write");
-  check_settings(request.settings);
+  check_projector_settings(request.settings);
   const ProjectorCalibration calibration = load_projector_calibration(request.calibration);
   const auto t0 = std::chrono::steady_clock::now();
   HeadlessView headless(request.file);
@@ -238,8 +316,9 @@ ProjectorFrame render_projector_image(const ProjectorRequest& request, std::ostr
   GpuEvaluator& evaluator = headless.evaluator();
   Renderer& renderer = headless.renderer();
   const ProjectorView view(tables, calibration, renderer);
-  const ProjectorFrame frame =
-      compensate_projector(view, evaluator.read_back(), surface, request.settings);
+  GpuProjector gpu(view, surface);
+  gpu.update(evaluator, renderer, request.settings);
+  const ProjectorFrame frame = gpu.read_frame(evaluator, request.settings);
   write_png(frame.input, request.png);
   if (!request.mask_png.empty()) write_png(frame.mask, request.mask_png);
   if (!request.preview_png.empty()) write_png(frame.preview, request.preview_png);

@@ -47,6 +47,12 @@ class ProjectorView {
                         const std::vector<Rgb>* corner_radiance) const;
   double full_white_lx(std::size_t i) const { return full_white_lx_[i]; }
   const SmoothCorners& corners() const { return corners_; }
+  // Per projector pixel: the barycentric weights of the lit point in its patch (0 where none).
+  const std::vector<glm::vec3>& weights() const { return weights_; }
+  // Per projector pixel the direct sun's factor at the point it lights (cos θ × shadow-map
+  // visibility × the panes' transmittance towards the sun: Renderer::sun_factors of the same
+  // pinhole image the ids came from), 0 where none; `renderer` draws the current design.
+  std::vector<float> sun_factors(Renderer& renderer) const;
 
  private:
   const Model& tables_;
@@ -54,7 +60,8 @@ class ProjectorView {
   PinholeIntrinsics pinhole_;
   SmoothCorners corners_;
   std::vector<std::uint32_t> patch_;
-  std::vector<glm::vec3> weights_;  // barycentric, per corner of the patch
+  std::vector<std::uint32_t> texel_;  // the pinhole image's pixel (top row first) it was read from
+  std::vector<glm::vec3> weights_;    // barycentric, per corner of the patch
   std::vector<float> full_white_lx_;
 };
 
@@ -76,14 +83,44 @@ struct ProjectorFrame {
                   // blue: too dark (below ambient + black level); magenta: both
   Image preview;  // the designed appearance from the projector, in ca-view's display model
                   // (viewer/display_model.h) chosen from the surface pixels
+  std::vector<float> designed;  // the designed radiance, cd/m² r, g, b per pixel, top row
+                                // first; 0 off the surfaces
   double scale = 1;
   double preview_ev = 0;
   DisplayMapping preview_display;
   std::size_t surface_pixels = 0, too_bright = 0, too_dark = 0;
 };
 
-// The compensated image for one evaluation (its patch radiosity) of `view`'s model.
+// InputError for settings out of range (negative ambient light, scale ≤ 0, fit outside (0, 1]).
+void check_projector_settings(const ProjectorSettings& settings);
+// The mask's colour (ProjectorFrame::mask) of a pixel shown as `shown` (display values).
+Rgb mask_colour(bool too_bright, bool too_dark, const Rgb& shown);
+
+// The compensated image for one evaluation (its patch radiosity) of `view`'s model: the
+// direct sun as the evaluation has it, per patch (smeared over whole patches).
 ProjectorFrame compensate_projector(const ProjectorView& view, const Evaluation& evaluation,
+                                    const SurfaceReflectance& surface,
+                                    const ProjectorSettings& settings);
+
+// A design as the renderer draws it (viewer/display_source.h): the patch values without the
+// direct sun, and the sun added per projector pixel. The CPU reference of the GPU projector
+// (viewer/projector_gpu.h).
+struct ProjectorDesign {
+  std::vector<Rgb> display;       // per patch: radiosity without the direct sun (lm/m²)
+  std::vector<Rgb> reflectance;   // per patch: the design's reflectance (0 for glazing)
+  std::vector<Rgb> irradiance;    // per patch, lx per channel: the preview's adaptation
+  Rgb sun_lx;                     // the sun's normal illuminance per channel
+  std::vector<float> sun_factor;  // per projector pixel (ProjectorView::sun_factors)
+};
+// Reads `source`'s current values back; `renderer` draws `source`.
+ProjectorDesign projector_design(const ProjectorView& view, const DisplaySource& source,
+                                 Renderer& renderer);
+// The designed radiance of pixel i (cd/m² per channel): the display values (smooth or flat)
+// plus ρ × E_sun × factor, over π — the renderer's rule.
+Rgb designed_radiance(const ProjectorView& view, const ProjectorDesign& design, std::size_t i,
+                      const std::vector<Rgb>* corner_radiance);
+// The compensated image of that design: per-pixel sun, sharp at the shadow's edge.
+ProjectorFrame compensate_projector(const ProjectorView& view, const ProjectorDesign& design,
                                     const SurfaceReflectance& surface,
                                     const ProjectorSettings& settings);
 

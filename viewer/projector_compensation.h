@@ -34,6 +34,12 @@ class ProjectorResponse {
   // The smallest input giving `light` (clamped to [light(c, 0), 1]).
   double input_for(int channel, double light) const;
   double black(int channel) const { return light(channel, 0); }
+  // The curve's parameters, for the GPU's copy of light() and input_for()
+  // (viewer/projector_gpu.h): a table when table_input() is not empty, else the gamma curve.
+  double gamma_exponent() const { return gamma_; }
+  double black_level() const { return black_; }
+  const std::vector<double>& table_input() const { return input_; }
+  const std::vector<double>& table_light(int channel) const { return light_[channel]; }
 
  private:
   double gamma_ = 2.2, black_ = 0;

@@ -131,6 +131,35 @@ void main() {
 }
 )";
 
+// The direct sun's factor alone, for outputs that combine it with the design themselves (the
+// projector, viewer/projector_gpu.h): cos × shadow-map visibility × the panes' transmittance
+// towards the sun, the same terms as kPatchFragment, into the radiance target's red channel.
+const char* kSunFactorFragment = R"(#version 450
+uniform sampler2DShadow sun_depth;
+uniform sampler2D sun_tau;
+uniform sampler2D sun_pane;
+in vec4 value;
+in vec3 sun_coord;
+flat in float sun_cos;
+flat in uint patch_id;
+layout(location = 0) out vec4 hdr;
+layout(location = 1) out uint id;
+void main() {
+  id = patch_id;
+  float f = 0.0;
+  if (sun_cos > 0.0) {
+    float lit = texture(sun_depth, sun_coord);
+    if (lit > 0.0) {
+      ivec2 size = textureSize(sun_pane, 0);
+      ivec2 t = clamp(ivec2(sun_coord.xy * vec2(size)), ivec2(0), size - 1);
+      float tau = sun_coord.z > texelFetch(sun_pane, t, 0).r ? texelFetch(sun_tau, t, 0).r : 1.0;
+      f = sun_cos * lit * tau;
+    }
+  }
+  hdr = vec4(f, 0.0, 0.0, 0.0);
+}
+)";
+
 // The sun's view: opaque patches into the depth map; glazing (depth-tested against it, no
 // depth write) multiplies the transmittance target and keeps its nearest depth (GL_MIN).
 const char* kSunVertex = R"(#version 450
@@ -321,6 +350,7 @@ struct Renderer::Impl {
   bool window_drawn = false;  // the last draw showed the outside through the glazing
   gl::Program smooth, patch_program, display_program, text_program, sun_program, outside_program;
   gl::Program sun_depth_program;  // the sun's opaque pass: depth only
+  gl::Program sun_factor_program;  // sun_factors(): the direct sun's factor per pixel
   gl::Buffer normals;
   // The sun's view (viewer/renderer.h): made on first use.
   static constexpr int kSunMapSize = 768;
@@ -385,6 +415,7 @@ struct Renderer::Impl {
     text_program = gl::Program::graphics(kTextVertex, kTextFragment);
     sun_program = gl::Program::graphics(kSunVertex, kSunFragment);
     sun_depth_program = gl::Program::graphics(kSunVertex, kDepthOnlyFragment);
+    sun_factor_program = gl::Program::graphics(kPatchVertex, kSunFactorFragment);
     outside_program = gl::Program::graphics(kFullScreenVertex, kOutsideFragment);
     std::vector<float> nv;
     for (const Vec3& n : t.patch_normal)
@@ -850,6 +881,75 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   }
 
   CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, 0));
+}
+
+std::vector<float> Renderer::sun_factors(const Camera& camera_in, int width, int height) {
+  Impl& m = *impl_;
+  if (width < 16 || height < 16 || width > 16384 || height > 16384)
+    throw InputError("--size: " + std::to_string(width) + "x" + std::to_string(height) +
+                     " is outside 16x16 .. 16384x16384");
+  std::vector<float> out(std::size_t(width) * height, 0.0f);
+  const DisplaySun sun = m.evaluator.display_sun();
+  if (!(sun.normal_lx.max_component() > 0) || m.patches == 0) return out;
+  Camera camera = camera_in;
+  camera.origin = m.origin;
+  const glm::mat4 sun_vp(m.sun_view_projection(glm::normalize(sun.direction)));
+  m.update_sun_maps(sun.direction, sun_vp);
+  m.ensure_targets(width, height);
+  const gl::Framebuffer& scene = *m.scene_fbo;
+  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene.id()));
+  CA_GL(glViewport(0, 0, width, height));
+  const float background[4] = {0, 0, 0, -1};
+  const GLuint no_patch[4] = {RenderInfo::kNoPatch, 0, 0, 0};
+  const float far_depth = 1;
+  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_COLOR, 0, background));
+  CA_GL(glClearNamedFramebufferuiv(scene.id(), GL_COLOR, 1, no_patch));
+  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_DEPTH, 0, &far_depth));
+  CA_GL(glEnable(GL_DEPTH_TEST));
+  CA_GL(glDepthFunc(GL_LESS));
+  CA_GL(glFrontFace(GL_CCW));
+  CA_GL(glCullFace(GL_BACK));
+  m.positions.bind_storage(0);
+  m.triangles.bind_storage(1);
+  m.evaluator.patch_display().bind_storage(2);
+  m.layout_positions.bind_storage(3);
+  m.two_sided.bind_storage(4);
+  m.evaluator.patch_surface().bind_storage(5);
+  m.normals.bind_storage(6);
+  const gl::Program& p = m.sun_factor_program;
+  const glm::vec3 dir(glm::normalize(sun.direction));
+  const glm::mat4 vp(camera.view_projection(double(width) / height));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("sun_on"), 1));
+  CA_GL(glProgramUniform3fv(p.id(), p.uniform("sun_direction"), 1, &dir[0]));
+  CA_GL(glProgramUniformMatrix4fv(p.id(), p.uniform("sun_vp"), 1, GL_FALSE, &sun_vp[0][0]));
+  CA_GL(glProgramUniform1f(p.id(), p.uniform("sun_texel"),
+                           static_cast<float>(2 * m.radius / Impl::kSunMapSize)));
+  CA_GL(glProgramUniform1f(p.id(), p.uniform("sun_depth_per_metre"),
+                           static_cast<float>(1.0 / (3 * m.radius))));
+  CA_GL(glProgramUniformMatrix4fv(p.id(), p.uniform("view_projection"), 1, GL_FALSE, &vp[0][0]));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("per_corner"), 0));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("use_layout"), 0));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("kinds"), 1));
+  CA_GL(glBindTextureUnit(1, m.sun_depth->id()));
+  CA_GL(glBindTextureUnit(2, m.sun_tau->id()));
+  CA_GL(glBindTextureUnit(3, m.sun_pane->id()));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("sun_depth"), 1));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("sun_tau"), 2));
+  CA_GL(glProgramUniform1i(p.id(), p.uniform("sun_pane"), 3));
+  p.use();
+  CA_GL(glBindVertexArray(m.empty_vao.id()));
+  CA_GL(glEnable(GL_CULL_FACE));
+  CA_GL(glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(3 * m.patches)));
+  CA_GL(glDisable(GL_CULL_FACE));
+  CA_GL(glDisable(GL_DEPTH_TEST));
+  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, 0));
+  m.window_drawn = false;
+  const std::vector<float> rgba = m.read_hdr();
+  for (int y = 0; y < height; ++y)  // GL's first row is the bottom one
+    for (int x = 0; x < width; ++x)
+      out[std::size_t(y) * width + x] =
+          std::max(0.0f, rgba[4 * (std::size_t(height - 1 - y) * width + x)]);
+  return out;
 }
 
 Image Renderer::read_image() const {

@@ -77,6 +77,12 @@ class Renderer {
   // r, g, b per pixel, top row first; in perspective views the sky, sun or ground where no
   // patch was drawn (and τ × that through glazing), elsewhere 0 where no patch was drawn.
   std::vector<float> read_radiance() const;
+  // The direct sun's factor per pixel of a view (top row first): cos θ × the shadow map's
+  // visibility × the transmittance of the panes towards the sun — what kPatchFragment
+  // multiplies by the sun's normal illuminance and the reflectance — for the opaque surface
+  // seen; 0 where none or without sun. Replaces the last draw's radiance and ids (not the
+  // image blit() shows unless the size changed). For the projector (viewer/projector_gpu.h).
+  std::vector<float> sun_factors(const Camera& camera, int width, int height);
   std::vector<std::uint32_t> read_patch_ids() const;  // per pixel, top row first
   std::uint32_t patch_at(int x, int y) const;  // pixel from the top left; kNoPatch where none
   // Copies the last draw into the bound window's framebuffer at (x, y) (bottom left), size w × h.

@@ -268,6 +268,7 @@ void ViewerSession::update() {
   const auto t0 = std::chrono::steady_clock::now();
   bool any = evaluate(*main_, design_);
   if (comparison_) any = evaluate(*compare_, *comparison_) || any;
+  if (any) ++evaluations_;
   if (any)
     last_update_ms_ =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -481,18 +482,41 @@ CardOutput ViewerSession::colour_card(const std::string& pdf, const std::string&
   return write_colour_card(data, &view, pdf, png, options);
 }
 
-ProjectorFrame ViewerSession::projector_frame(const std::string& calibration,
-                                              const std::string& surface,
-                                              const ProjectorSettings& settings) {
+const ProjectorStats& ViewerSession::update_projector(const std::string& calibration,
+                                                      const std::string& surface,
+                                                      const ProjectorSettings& settings) {
   if (!projector_view_ || projector_calibration_ != calibration) {
+    projector_gpu_.reset();
     main_->renderer->set_layout(nullptr);  // the projector lights the real geometry
     projector_view_ = std::make_unique<ProjectorView>(
         tables(), load_projector_calibration(calibration), *main_->renderer);
     projector_calibration_ = calibration;
   }
-  const SurfaceReflectance real = SurfaceReflectance::load(
-      surface, tables(), projector_view_->width(), projector_view_->height());
-  return compensate_projector(*projector_view_, evaluation(), real, settings);
+  if (!projector_gpu_ || projector_surface_ != surface) {
+    const SurfaceReflectance real = SurfaceReflectance::load(
+        surface, tables(), projector_view_->width(), projector_view_->height());
+    projector_gpu_ = std::make_unique<GpuProjector>(*projector_view_, real);
+    projector_surface_ = surface;
+  }
+  const DisplaySource& source =
+      main_->cpu ? static_cast<const DisplaySource&>(*main_->cpu) : *main_->gpu;
+  return projector_gpu_->update(source, *main_->renderer, settings);
+}
+
+const gl::Texture2D& ViewerSession::projector_texture() const {
+  CA_CHECK(projector_gpu_ != nullptr);
+  return projector_gpu_->input_texture();
+}
+
+ProjectorFrame ViewerSession::projector_frame(const std::string& calibration,
+                                              const std::string& surface,
+                                              const ProjectorSettings& settings) {
+  update();
+  if (main_->cpu) main_->cpu->refine();  // outputs are of the converged solution
+  update_projector(calibration, surface, settings);
+  const DisplaySource& source =
+      main_->cpu ? static_cast<const DisplaySource&>(*main_->cpu) : *main_->gpu;
+  return projector_gpu_->read_frame(source, settings);
 }
 
 }  // namespace ca

@@ -21,6 +21,7 @@
 #include "viewer/gpu_evaluator.h"
 #include "viewer/gpu_model.h"
 #include "viewer/projector.h"
+#include "viewer/projector_gpu.h"
 #include "viewer/renderer.h"
 #include "viewer/rooms.h"
 
@@ -133,10 +134,18 @@ class ViewerSession {
   CardOutput colour_card(const std::string& pdf, const std::string& png,
                          std::optional<std::size_t> room, int width, int height,
                          const CardOutputOptions& options = {});
-  // The compensated projector image of the current design from `calibration`'s pose (the
-  // view of a calibration is kept for the next call).
+  // The projector image of the current display values (progressive: as far as the last
+  // update() got) from `calibration`'s pose, on the GPU (viewer/projector_gpu.h); the view
+  // of a calibration and the surface are kept for the next call. Then projector_texture()
+  // holds the image to project.
+  const ProjectorStats& update_projector(const std::string& calibration, const std::string& surface,
+                                         const ProjectorSettings& settings);
+  const gl::Texture2D& projector_texture() const;  // after update_projector()
+  // The compensated projector image of the current design, converged, read back.
   ProjectorFrame projector_frame(const std::string& calibration, const std::string& surface,
                                  const ProjectorSettings& settings);
+  // Counts the update() calls that changed the display values (edits and progressive steps).
+  std::uint64_t evaluations() const { return evaluations_; }
 
  private:
   struct Side;  // an evaluator and a renderer for one design
@@ -164,6 +173,9 @@ class ViewerSession {
   std::optional<std::vector<Room>> rooms_;
   std::string projector_calibration_;
   std::unique_ptr<ProjectorView> projector_view_;
+  std::string projector_surface_;
+  std::unique_ptr<GpuProjector> projector_gpu_;
+  std::uint64_t evaluations_ = 0;
   std::optional<UnfoldedRoom> unfolded_;
   std::size_t unfolded_room_ = ~std::size_t{0};
   int width_ = 0, height_ = 0, left_width_ = 0;

@@ -147,28 +147,15 @@ class ProjectorWindow {
   ProjectorWindow(const ProjectorWindow&) = delete;
   ProjectorWindow& operator=(const ProjectorWindow&) = delete;
 
-  // Shows `image` (top row first); the main window's context is current before and after.
-  void show(const Image& image) {
-    if (!texture_ || image.width != width_ || image.height != height_) {
-      texture_ = std::make_unique<gl::Texture2D>(GL_RGBA8, image.width, image.height);
-      width_ = image.width;
-      height_ = image.height;
-      attached_ = false;
-    }
-    std::vector<std::uint8_t> rows(image.rgba.size());
-    const std::size_t stride = 4 * std::size_t(width_);
-    for (int y = 0; y < height_; ++y)  // GL's first row is the bottom one
-      std::copy_n(image.rgba.data() + std::size_t(y) * stride, stride,
-                  rows.data() + (height_ - 1 - y) * stride);
-    CA_GL(glPixelStorei(GL_UNPACK_ALIGNMENT, 1));
-    CA_GL(glTextureSubImage2D(texture_->id(), 0, 0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE,
-                              rows.data()));
-    CA_GL(glFinish());  // the upload is complete before the other context reads it
+  // Shows `texture` (RGBA8, width × height, GL's row order; the main window's objects); the
+  // main window's context is current before and after.
+  void show(const gl::Texture2D& texture, int width, int height) {
+    CA_GL(glFinish());  // what made the texture is complete before the other context reads it
     glfwMakeContextCurrent(handle_);
     if (!fbo_) CA_GL(glCreateFramebuffers(1, &fbo_));
-    if (!attached_) {
-      CA_GL(glNamedFramebufferTexture(fbo_, GL_COLOR_ATTACHMENT0, texture_->id(), 0));
-      attached_ = true;
+    if (attached_ != texture.id()) {
+      CA_GL(glNamedFramebufferTexture(fbo_, GL_COLOR_ATTACHMENT0, texture.id(), 0));
+      attached_ = texture.id();
     }
     int w = 0, h = 0;
     glfwGetFramebufferSize(handle_, &w, &h);
@@ -176,7 +163,7 @@ class ProjectorWindow {
     CA_GL(glClearColor(0, 0, 0, 1));
     CA_GL(glClear(GL_COLOR_BUFFER_BIT));
     // The calibration's resolution is the projector's; a monitor of another size is filled.
-    CA_GL(glBlitNamedFramebuffer(fbo_, 0, 0, 0, width_, height_, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
+    CA_GL(glBlitNamedFramebuffer(fbo_, 0, 0, 0, width, height, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
                                  GL_LINEAR));
     glfwSwapBuffers(handle_);
     glfwMakeContextCurrent(share_);
@@ -185,10 +172,8 @@ class ProjectorWindow {
  private:
   GLFWwindow* share_;
   GLFWwindow* handle_ = nullptr;
-  std::unique_ptr<gl::Texture2D> texture_;
-  int width_ = 0, height_ = 0;
   GLuint fbo_ = 0;
-  bool attached_ = false;
+  GLuint attached_ = 0;  // the texture attached to fbo_
 };
 
 class App : public ScriptHost {
@@ -285,19 +270,23 @@ class App : public ScriptHost {
     update_projector();
   }
 
-  // The projector follows every edit once the file is in.
+  // The projector follows every edit and every progressive step once the file is in
+  // (computed on the GPU from the display values the view draws).
   void update_projector() {
-    if (!projector_ || !session_->loaded() || projected_version_ == session_->design_version())
-      return;
+    if (!projector_ || !session_->loaded() || projected_ == session_->evaluations()) return;
     ProjectorSettings settings = options_.projector_settings;
     settings.shading = session_->view().render.shading;
-    const ProjectorFrame frame = session_->projector_frame(options_.projector_calibration,
-                                                           options_.projector_surface, settings);
-    projector_->show(frame.input);
-    projected_version_ = session_->design_version();
-    const double n = std::max<double>(1, double(frame.surface_pixels));
-    message_ = format("projector: scale %.3g, %.1f%% too bright, %.1f%% too dark", frame.scale,
-                      100 * double(frame.too_bright) / n, 100 * double(frame.too_dark) / n);
+    const ProjectorStats& s = session_->update_projector(options_.projector_calibration,
+                                                         options_.projector_surface, settings);
+    const gl::Texture2D& texture = session_->projector_texture();
+    int w = 0, h = 0;
+    CA_GL(glGetTextureLevelParameteriv(texture.id(), 0, GL_TEXTURE_WIDTH, &w));
+    CA_GL(glGetTextureLevelParameteriv(texture.id(), 0, GL_TEXTURE_HEIGHT, &h));
+    projector_->show(texture, w, h);
+    projected_ = session_->evaluations();
+    const double n = std::max<double>(1, double(s.surface_pixels));
+    message_ = format("projector: scale %.3g, %.1f%% too bright, %.1f%% too dark", s.scale,
+                      100 * double(s.too_bright) / n, 100 * double(s.too_dark) / n);
   }
 
   // ---- Mouse and keys over the view ----
@@ -711,7 +700,7 @@ class App : public ScriptHost {
   ImGuiRuntime imgui_;
   std::unique_ptr<ViewerSession> session_;
   std::unique_ptr<ProjectorWindow> projector_;
-  std::uint64_t projected_version_ = ~std::uint64_t{0};
+  std::uint64_t projected_ = ~std::uint64_t{0};
   std::unique_ptr<ScriptRunner> script_;
   bool script_finished_ = false, quit_ = false;
   int exit_code_ = 0;
