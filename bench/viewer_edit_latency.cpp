@@ -3,11 +3,11 @@
 // same edit; the viewer's CPU display path (CPU evaluation + upload + drawing, what ca-view
 // uses on a software OpenGL); one frame without an edit per display model; and the error of
 // float accumulation on the GPU; with --projector, the projector image after a material edit
-// (docs/projector.md: GPU evaluation, read-back, compensation on the CPU). Median of N; not a
+// (docs/projector.md: the old CPU compensation against the GPU passes). Median of N; not a
 // CTest test.
 //
 //   bench-viewer-latency /tmp/window-room-default.h5 [--repeats 5] [--size 640x400]
-//                        [--projector CAL.json] [--cpu-time]
+//                        [--projector CAL.json [--projector-only]] [--cpu-time]
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -21,6 +21,7 @@
 #include "viewer/cpu_display.h"
 #include "viewer/headless.h"
 #include "viewer/projector.h"
+#include "viewer/projector_gpu.h"
 #include "viewer/screenshot_request.h"
 
 namespace {
@@ -71,6 +72,9 @@ int main(int argc, char** argv) {
   app.add_option("--size", size, "image size WxH")->capture_default_str();
   app.add_option("--projector", projector,
                  "also time the projector image of this calibration after a material edit");
+  bool projector_only = false;
+  app.add_flag("--projector-only", projector_only,
+               "with --projector: only the projector's timings (skip the edits and the accuracy)");
   app.add_flag("--cpu-time", g_cpu_time,
                "report the process's CPU time (all threads) instead of the wall time");
   return ca::tool_main("bench-viewer-latency", app, argc, argv, [&] {
@@ -134,6 +138,7 @@ int main(int argc, char** argv) {
     };
     std::vector<Split> cpu_split;
     for (const Edit& e : edits) {
+      if (projector_only && !projector.empty()) break;
       ca::GpuEvalTimings parts;
       const double gpu_ms = median_ms(repeats, [&](int r) {
         e.apply(r);
@@ -190,6 +195,7 @@ int main(int argc, char** argv) {
     // One frame without an edit (draw, display model from the read-back pixels, read-back of
     // the image), per display model.
     for (ca::DisplayMode mode : {ca::DisplayMode::Perceived, ca::DisplayMode::Photographic}) {
+      if (projector_only && !projector.empty()) break;
       ca::RenderSettings s;
       s.display = mode;
       const double frame_ms =
@@ -198,14 +204,19 @@ int main(int argc, char** argv) {
                   frame_ms);
     }
 
-    // The projector image after a material edit: what ca-view's projector window does.
+    // The projector image after a material edit, ready (glFinish; no PNG written): the old
+    // path (read-back, compensation on the CPU, the patch-level sun) against the GPU passes
+    // (viewer/projector_gpu.h), from the GPU evaluator and from the viewer's CPU display path
+    // (what ca-view's projector window uses on a software OpenGL), in the same run.
     if (!projector.empty()) {
       const ca::ProjectorCalibration cal = ca::load_projector_calibration(projector);
       const ca::ProjectorView view(headless.tables(), cal, renderer);
       const ca::SurfaceReflectance surface = ca::SurfaceReflectance::load(
           "", headless.tables(), cal.intrinsics.width, cal.intrinsics.height);
+      const ca::ProjectorSettings projector_settings;
+      ca::GpuProjector gpu_projector(view, surface);
       double read_ms = 0, compensate_ms = 0, compensate_cpu_ms = 0;
-      const double projector_ms = median_ms(repeats, [&](int r) {
+      const double old_ms = median_ms(repeats, [&](int r) {
         material_edit(r);
         gpu.set_materials(materials);
         gpu.update();
@@ -214,20 +225,54 @@ int main(int argc, char** argv) {
         const auto t2 = Clock::now();
         const std::clock_t c2 = std::clock();
         const ca::ProjectorFrame frame =
-            ca::compensate_projector(view, e, surface, ca::ProjectorSettings{});
+            ca::compensate_projector(view, e, surface, projector_settings);
         compensate_cpu_ms = 1000.0 * double(std::clock() - c2) / CLOCKS_PER_SEC;
         const auto t3 = Clock::now();
         read_ms = std::chrono::duration<double, std::milli>(t2 - t1).count();
         compensate_ms = std::chrono::duration<double, std::milli>(t3 - t2).count();
         (void)frame;
       });
+      gpu_projector.update(gpu, renderer, projector_settings);  // the sun's factor, once
+      const double gpu_ms = median_ms(repeats, [&](int r) {
+        material_edit(r);
+        gpu.set_materials(materials);
+        gpu.update();
+        gpu_projector.update(gpu, renderer, projector_settings);
+        CA_GL(glFinish());
+      });
+      const double gpu_pass_ms = median_ms(repeats, [&](int) {
+        gpu_projector.update(gpu, renderer, projector_settings);
+        CA_GL(glFinish());
+      });
+      gpu_projector.set_profiling(true);
+      gpu_projector.update(gpu, renderer, projector_settings);
+      const ca::ProjectorTimings parts = gpu_projector.timings();
+      gpu_projector.set_profiling(false);
+      const ca::ProjectorView cpu_view(headless.tables(), cal, cpu_renderer);
+      ca::GpuProjector cpu_projector(cpu_view, surface);
+      ca::LightState light = ca::make_light_state(model, dome, day, materials);
+      cpu_projector.update(cpu_display, cpu_renderer, projector_settings);
+      const double cpu_fed_ms = median_ms(repeats, [&](int r) {
+        material_edit(r);
+        cpu_display.update(materials, light);
+        cpu_projector.update(cpu_display, cpu_renderer, projector_settings);
+        CA_GL(glFinish());
+      });
       std::printf(
-          "projector %dx%d after a material edit: %.1f ms (last run: read-back %.1f ms, "
-          "CPU compensation %.1f ms, %.1f ms of CPU time)\n",
-          cal.intrinsics.width, cal.intrinsics.height, projector_ms, read_ms, compensate_ms,
-          compensate_cpu_ms);
+          "projector %dx%d after a material edit, image ready (medians of %d):\n"
+          "  old: GPU evaluation, read-back, compensation on the CPU: %.1f ms (last run: read-back "
+          "%.1f ms, compensation %.1f ms, %.1f ms of CPU time)\n"
+          "  new: GPU evaluation, projector passes on the GPU: %.1f ms (the passes alone %.1f ms)\n"
+          "  new: the viewer's CPU display path (CPU evaluation, upload), projector passes on the "
+          "GPU: %.1f ms\n"
+          "  the passes by part (one profiled run, glFinish between): sun check %.1f ms, designed "
+          "radiance %.1f ms, fit %.1f ms, compensation %.1f ms\n",
+          cal.intrinsics.width, cal.intrinsics.height, repeats, old_ms, read_ms, compensate_ms,
+          compensate_cpu_ms, gpu_ms, gpu_pass_ms, cpu_fed_ms, parts.sun_ms, parts.designed_ms,
+          parts.fit_ms, parts.compensate_ms);
     }
 
+    if (projector_only && !projector.empty()) return ca::kExitOk;
     // Accuracy of both precisions against the CPU evaluator.
     const ca::LightState light = ca::make_light_state(model, dome, day, materials);
     const ca::Evaluation cpu = ca::evaluate(model, materials, light);

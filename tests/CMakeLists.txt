@@ -149,6 +149,7 @@ add_executable(viewer_tests
   viewer/projector_test.cpp
   viewer/projector_gpu_test.cpp
   viewer/calibration_test.cpp
+  viewer/calibration_session_test.cpp
   viewer/projector_radiometry_test.cpp
   viewer/colour_card_test.cpp
   viewer/display_model_test.cpp

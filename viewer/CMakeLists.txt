@@ -21,6 +21,7 @@ add_library(ca_viewer STATIC
   calibration_points.cpp
   calibration_solver.cpp
   calibration_request.cpp
+  calibration_session.cpp
   projector_radiometry.cpp
   projector_radiometry_request.cpp
   colour_card.cpp

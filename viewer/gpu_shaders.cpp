@@ -349,11 +349,12 @@ uniform vec3 sun_lx;    // the sun's normal illuminance per channel
 uniform vec3 white;     // the projector's full white, luminance 1
 uniform vec3 ambient;   // lx per channel
 uniform bool fit;       // count the overreach into the histogram
-void main() {
-  uint i = invocation();
-  if (i >= count) return;
+uniform uint pixels;
+const uint kRun = 8u;   // consecutive pixels per invocation: one histogram add per run of a bin
+// Pixel i's designed radiance and overreach (−1: no surface).
+float designed_pixel(uint i) {
   uint p = pixel_patch[i];
-  if (p == kNone) { reach[i] = -1.0; return; }
+  if (p == kNone) { reach[i] = -1.0; return -1.0; }
   vec3 l;
   if (smooth_shading) {
     vec3 w = weights[i].xyz;
@@ -369,7 +370,25 @@ void main() {
   for (int c = 0; c < 3; ++c)
     if (reachable[c] > 1e-12) worst = max(worst, l[c] / reachable[c]);
   reach[i] = worst;
-  if (fit) atomicAdd(histogram[bin_of(worst)], 1u);
+  return worst;
+}
+void main() {
+  uint first = invocation() * kRun;
+  if (invocation() >= count) return;
+  int run_bin = -1;
+  uint run = 0u;
+  for (uint i = first; i < min(first + kRun, pixels); ++i) {
+    float worst = designed_pixel(i);
+    if (!fit || worst < 0.0) continue;
+    int b = bin_of(worst);
+    if (b != run_bin) {
+      if (run > 0u) atomicAdd(histogram[run_bin], run);
+      run_bin = b;
+      run = 0u;
+    }
+    ++run;
+  }
+  if (run > 0u) atomicAdd(histogram[run_bin], run);
 }
 )";
 }
@@ -403,18 +422,10 @@ uniform vec3 white;
 uniform vec3 ambient;
 uniform int rows;      // response table rows; 0: the gamma curve
 uniform float gamma, black_level;
+uniform vec3 black;    // the light at input 0 per channel (the curve's or the table's)
 const float kTiny = 1e-12;
 const float kSlack = 1e-6;  // float's round-off of the inversion (the CPU's double: 1e-9)
-// ProjectorResponse::light and input_for (viewer/projector_compensation.h).
-float light_of(int c, float i) {
-  i = clamp(i, 0.0, 1.0);
-  if (rows == 0) return black_level + (1.0 - black_level) * pow(i, gamma);
-  int k = 1;
-  while (k < rows - 1 && response[k] <= i) ++k;
-  float t = (i - response[k - 1]) / (response[k] - response[k - 1]);
-  int o = rows * (c + 1);
-  return response[o + k - 1] + t * (response[o + k] - response[o + k - 1]);
-}
+// ProjectorResponse::input_for (viewer/projector_compensation.h).
 float input_for(int c, float light) {
   if (rows == 0) {
     float f = clamp((light - black_level) / (1.0 - black_level), 0.0, 1.0);
@@ -429,16 +440,14 @@ float input_for(int c, float light) {
   return response[k - 1] + t * (response[k] - response[k - 1]);
 }
 uint byte_of(float v) { return uint(floor(clamp(v, 0.0, 1.0) * 255.0 + 0.5)); }
-void main() {
-  uint i = invocation();
-  if (i >= count) return;
+// Pixel i's input into the image, its flags returned: 1 surface, 2 too bright, 4 too dark.
+uint compensate_pixel(uint i) {
   uint x = i % uint(width), y = i / uint(width);
   uint bottom_up = (uint(height) - 1u - y) * uint(width) + x;
   uint p = pixel_patch[i];
   if (p == kNone) {
     image_out[bottom_up] = 0xff000000u;
-    flags[i] = 0u;
-    return;
+    return 0u;
   }
   vec4 r = real_surface[i];
   vec3 rho = r.rgb, target = designed[i].rgb * scale;
@@ -459,15 +468,20 @@ void main() {
       continue;
     }
     float light = (want[c] - rho[c] / kPi * ambient[c]) / gain;
-    float b = light_of(c, 0.0);
-    if (light < b - kSlack * max(1.0, abs(b))) dark = true;
+    if (light < black[c] - kSlack * max(1.0, abs(black[c]))) dark = true;
     signal[c] = input_for(c, min(light, 1.0));
   }
   image_out[bottom_up] = byte_of(signal.r) | (byte_of(signal.g) << 8) | (byte_of(signal.b) << 16) | 0xff000000u;
-  flags[i] = 1u | (bright ? 2u : 0u) | (dark ? 4u : 0u);
-  atomicAdd(counters[1], 1u);
-  if (bright) atomicAdd(counters[2], 1u);
-  if (dark) atomicAdd(counters[3], 1u);
+  return 1u | (bright ? 2u : 0u) | (dark ? 4u : 0u);
+}
+// Counted only where clipped (a few per cent of the pixels): few atomic operations.
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  uint f = compensate_pixel(i);
+  flags[i] = f;
+  if ((f & 2u) != 0u) atomicAdd(counters[2], 1u);
+  if ((f & 4u) != 0u) atomicAdd(counters[3], 1u);
 }
 )";
 }

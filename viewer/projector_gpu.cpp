@@ -1,6 +1,7 @@
 #include "viewer/projector_gpu.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "common/base/error.h"
@@ -11,6 +12,7 @@ namespace ca {
 namespace {
 
 constexpr std::uint32_t kNone = RenderInfo::kNoPatch;
+constexpr std::size_t kRun = 8;  // pixels per invocation of the designed-radiance pass
 
 std::size_t bytes_of(std::size_t count, std::size_t size) {
   return std::max<std::size_t>(16, count * size);
@@ -46,7 +48,7 @@ std::uint8_t to_byte(double v) {
 
 struct GpuProjector::Impl {
   const ProjectorView& view;
-  std::size_t pixels = 0, patches = 0;
+  std::size_t pixels = 0, patches = 0, surface_pixels = 0;
   gl::Program corners_pass, designed_pass, collect_pass, compensate_pass;
   gl::Buffer corner_offsets, corner_patches, areas, corners, pixel_patch, weights, real, sun,
       designed, reach, histogram, collected, counters, response, packed, flags;
@@ -89,6 +91,8 @@ struct GpuProjector::Impl {
       for (int c = 0; c < 3; ++c) surf[4 * i + c] = static_cast<float>(rho[c]);
       surf[4 * i + 3] = static_cast<float>(view.full_white_lx(i));
     }
+    surface_pixels = static_cast<std::size_t>(
+        std::count_if(patch.begin(), patch.end(), [](std::uint32_t p) { return p != kNone; }));
     pixel_patch = buffer_of(patch);
     weights = buffer_of(w);
     real = buffer_of(surf);
@@ -171,7 +175,18 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
                                            const ProjectorSettings& settings) {
   check_projector_settings(settings);
   Impl& m = *impl_;
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto last = start;
+  auto lap = [&](double* ms) {  // with profiling: the part's time, after glFinish
+    if (!profiling_) return;
+    CA_GL(glFinish());
+    const auto now = Clock::now();
+    *ms = std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+  };
   m.update_sun(source, renderer, &sun_factor_);
+  lap(&timings_.sun_ms);
   const ProjectorOutput& output = m.view.calibration().output;
   const Rgb ambient =
       settings.ambient_tint / settings.ambient_tint.luminance() * settings.ambient_lx;
@@ -208,9 +223,12 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
   set_vec3(d, "sun_lx", source.display_sun().normal_lx);
   set_vec3(d, "white", output.white);
   set_vec3(d, "ambient", ambient);
-  dispatch(d, m.pixels);
+  CA_GL(glProgramUniform1ui(d.id(), d.uniform("pixels"), static_cast<std::uint32_t>(m.pixels)));
+  dispatch(d, (m.pixels + kRun - 1) / kRun);
+  lap(&timings_.designed_ms);
 
   stats_.scale = fitting ? m.fit(settings.fit_fraction) : *settings.scale;
+  lap(&timings_.fit_ms);
 
   // The compensation.
   const std::uint32_t zero[4] = {0, 0, 0, 0};
@@ -232,6 +250,7 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
   CA_GL(glProgramUniform1i(c.id(), c.uniform("rows"), m.response_rows));
   CA_GL(glProgramUniform1f(c.id(), c.uniform("gamma"), static_cast<float>(r.gamma_exponent())));
   CA_GL(glProgramUniform1f(c.id(), c.uniform("black_level"), static_cast<float>(r.black_level())));
+  set_vec3(c, "black", Rgb(r.black(0), r.black(1), r.black(2)));
   dispatch(c, m.pixels);
 
   // Into the texture the projector window shows (a copy on the GPU, from the pixel buffer).
@@ -243,9 +262,12 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
 
   std::uint32_t counts[4] = {};
   m.counters.download(0, 16, counts);
-  stats_.surface_pixels = counts[1];
+  stats_.surface_pixels = m.surface_pixels;
   stats_.too_bright = counts[2];
   stats_.too_dark = counts[3];
+  lap(&timings_.compensate_ms);
+  if (profiling_)
+    timings_.total_ms = std::chrono::duration<double, std::milli>(last - start).count();
   return stats_;
 }
 

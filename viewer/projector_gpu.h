@@ -34,6 +34,16 @@ struct ProjectorStats {
   std::size_t surface_pixels = 0, too_bright = 0, too_dark = 0;
 };
 
+// Wall-clock time of the last update() by part, ms, measured with glFinish between parts
+// only when GpuProjector::set_profiling(true).
+struct ProjectorTimings {
+  double sun_ms = 0;         // checking the sun (and its factor again when it moved)
+  double designed_ms = 0;    // corners, designed radiance, overreach and its histogram
+  double fit_ms = 0;         // the quantile: histogram read back, one bin's values sorted
+  double compensate_ms = 0;  // the compensation and the copy into the texture
+  double total_ms = 0;
+};
+
 class GpuProjector {
  public:
   // Uploads `view`'s per-pixel geometry and `surface`'s reflectance (the GL context current).
@@ -49,6 +59,8 @@ class GpuProjector {
   const ProjectorStats& update(const DisplaySource& source, Renderer& renderer,
                                const ProjectorSettings& settings);
   const ProjectorStats& stats() const { return stats_; }
+  void set_profiling(bool on) { profiling_ = on; }
+  const ProjectorTimings& timings() const { return timings_; }
   // The image to project after update(): RGBA8, GL's row order (bottom row first).
   const gl::Texture2D& input_texture() const;
   // The per-pixel sun factor in use (ProjectorView::sun_factors), for the CPU reference.
@@ -63,6 +75,8 @@ class GpuProjector {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   ProjectorStats stats_;
+  ProjectorTimings timings_;
+  bool profiling_ = false;
   std::vector<float> sun_factor_;
 };
 
