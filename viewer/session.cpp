@@ -454,6 +454,24 @@ Readout ViewerSession::pick(int x, int y) {
   return r;
 }
 
+std::optional<std::pair<std::uint32_t, Vec3>> ViewerSession::pick_point(int x, int y) {
+  if (view_.unfolded || width_ <= 0 || x < 0 || y < 0 || x >= left_width_ || y >= height_)
+    return std::nullopt;
+  const std::uint32_t patch = main_->renderer->patch_at(x, y);
+  if (patch == RenderInfo::kNoPatch) return std::nullopt;
+  Camera c = camera(double(left_width_) / height_);
+  c.origin = Vec3(0);
+  const glm::dmat4 inverse = glm::inverse(c.view_projection(double(left_width_) / height_));
+  const glm::dvec2 ndc(2 * (x + 0.5) / left_width_ - 1, 1 - 2 * (y + 0.5) / height_);
+  const glm::dvec4 a = inverse * glm::dvec4(ndc, -1, 1), b = inverse * glm::dvec4(ndc, 1, 1);
+  const Vec3 from = Vec3(a) / a.w, to = Vec3(b) / b.w;
+  const Vec3& n = tables().patch_normal[patch];
+  const double along = glm::dot(n, to - from);
+  if (!(std::abs(along) > 1e-12)) return std::nullopt;
+  const double t = glm::dot(n, tables().patch_centroid[patch] - from) / along;
+  return std::make_pair(patch, from + (to - from) * t);
+}
+
 // ---- Outputs ----
 
 Evaluation ViewerSession::evaluation() {

@@ -123,6 +123,9 @@ class ViewerSession {
   Image image() const;
   void blit(int x, int y) const;  // into the bound window framebuffer, bottom left at (x, y)
   Readout pick(int x, int y);     // pixel from the top left of the last draw
+  // The model point under a pixel of the last draw (the main side, not the unfolded room): the
+  // patch and where the pixel's ray meets its plane; empty where no patch is.
+  std::optional<std::pair<std::uint32_t, Vec3>> pick_point(int x, int y);
   std::optional<std::uint32_t> selected;  // material
   const RenderInfo& render_info() const { return info_; }
 

@@ -19,6 +19,7 @@
 #include "common/colour/colour.h"
 #include "common/file/json_reader.h"
 #include "common/light/cie_sky.h"
+#include "viewer/calibration_session.h"
 #include "viewer/gl.h"
 #include "viewer/script.h"
 #include "viewer/session.h"
@@ -130,6 +131,8 @@ class ProjectorWindow {
     GLFWmonitor* monitor = monitors[monitor_index];
     const GLFWvidmode* mode = glfwGetVideoMode(monitor);
     request_gl45_core(false);
+    width_ = mode->width;
+    height_ = mode->height;
     handle_ = glfwCreateWindow(mode->width, mode->height, "ca-view projector", monitor, share);
     if (!handle_) throw gl::GlError("cannot open the projector window: " + GlfwLibrary::last_error);
     glfwMakeContextCurrent(share_);
@@ -174,6 +177,11 @@ class ProjectorWindow {
   GLFWwindow* handle_ = nullptr;
   GLuint fbo_ = 0;
   GLuint attached_ = 0;  // the texture attached to fbo_
+  int width_ = 0, height_ = 0;
+
+ public:
+  int width() const { return width_; }  // the monitor's mode
+  int height() const { return height_; }
 };
 
 class App : public ScriptHost {
@@ -189,11 +197,25 @@ class App : public ScriptHost {
     glfwSetWindowTitle(window_.handle, ("ca-view — " + options.file).c_str());
     if (!options.script.empty())
       script_ = std::make_unique<ScriptRunner>(options.script, *session_, *this, log);
-    if (!options.projector_calibration.empty()) {
+    if (!options.projector_calibration.empty() || !options.calibrate_out.empty()) {
       if (options.projector_monitor < 0)
-        throw InputError("--projector in the window needs --projector-monitor N");
+        throw InputError(
+            std::string(options.calibrate_out.empty() ? "--projector" : "--calibrate-projector") +
+            " in the window needs --projector-monitor N");
       projector_ =
           std::make_unique<ProjectorWindow>(window_.handle, options.projector_monitor, log);
+    }
+    if (!options.calibrate_out.empty()) {
+      if (!(options.calibrate_flux_lm > 0))
+        throw InputError("--calibrate-projector needs the projector's light output: --flux-lm N");
+      const int w = options.calibrate_width > 0 ? options.calibrate_width : projector_->width();
+      const int h = options.calibrate_height > 0 ? options.calibrate_height : projector_->height();
+      calibration_ =
+          std::make_unique<CalibrationSession>(w, h, Json{{"flux_lm", options.calibrate_flux_lm}});
+      calibrating_ = true;
+      log << "ca-view: calibrating a " << w << "x" << h << " projector: pick a model point, "
+          << "move the cross-hair onto it in the room, confirm (Enter); writes "
+          << options.calibrate_out << "\n";
     }
   }
 
@@ -267,13 +289,36 @@ class App : public ScriptHost {
       pending_window_png_.reset();
     }
     glfwSwapBuffers(window_.handle);
-    update_projector();
+    if (calibrating_)
+      show_cross_hair();
+    else
+      update_projector();
+  }
+
+  // The calibration's projector image, uploaded when it changed.
+  void show_cross_hair() {
+    if (!projector_ || shown_calibration_ == calibration_version_) return;
+    const Image image = calibration_->projector_image();
+    if (!cross_hair_texture_)
+      cross_hair_texture_ = std::make_unique<gl::Texture2D>(GL_RGBA8, image.width, image.height);
+    std::vector<std::uint8_t> rows(image.rgba.size());
+    const std::size_t stride = 4 * std::size_t(image.width);
+    for (int y = 0; y < image.height; ++y)  // GL's first row is the bottom one
+      std::copy_n(image.rgba.data() + std::size_t(y) * stride, stride,
+                  rows.data() + (image.height - 1 - y) * stride);
+    CA_GL(glPixelStorei(GL_UNPACK_ALIGNMENT, 1));
+    CA_GL(glTextureSubImage2D(cross_hair_texture_->id(), 0, 0, 0, image.width, image.height,
+                              GL_RGBA, GL_UNSIGNED_BYTE, rows.data()));
+    projector_->show(*cross_hair_texture_, image.width, image.height);
+    shown_calibration_ = calibration_version_;
   }
 
   // The projector follows every edit and every progressive step once the file is in
   // (computed on the GPU from the display values the view draws).
   void update_projector() {
-    if (!projector_ || !session_->loaded() || projected_ == session_->evaluations()) return;
+    if (!projector_ || options_.projector_calibration.empty() || !session_->loaded() ||
+        projected_ == session_->evaluations())
+      return;
     ProjectorSettings settings = options_.projector_settings;
     settings.shading = session_->view().render.shading;
     const ProjectorStats& s = session_->update_projector(options_.projector_calibration,
@@ -310,8 +355,12 @@ class App : public ScriptHost {
           session_->look(-0.2 * d.x, -0.2 * d.y);
       }
       if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && drag_distance_ < 3 && hover_ &&
-          hover_->patch != RenderInfo::kNoPatch)
-        session_->selected = hover_->material;
+          hover_->patch != RenderInfo::kNoPatch) {
+        if (calibrating_)
+          pick_calibration_point(x, y);
+        else
+          session_->selected = hover_->material;
+      }
       if (io.MouseWheel != 0 && free_camera) {
         if (v.mode == CameraMode::Orbit)
           session_->dolly(std::pow(0.9, io.MouseWheel));
@@ -334,7 +383,102 @@ class App : public ScriptHost {
       if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Z))
         io.KeyShift ? session_->redo() : session_->undo();
       if (io.KeyCtrl && ImGui::IsKeyPressed(ImGuiKey_Y)) session_->redo();
+      if (calibrating_) calibration_keys(io);
     }
+  }
+
+  // ---- Click-to-calibrate ----
+  void pick_calibration_point(int x, int y) {
+    const auto hit = session_->pick_point(x, y);
+    if (!hit) {
+      message_ = "calibration: no model point there (the unfolded room can't be picked)";
+      return;
+    }
+    const Vec3 p =
+        snap_to_corner(session_->tables(), hit->first, hit->second, snap_ ? 0.01 * snap_cm_ : 0.0);
+    const std::string& material =
+        session_->tables().materials[session_->tables().patch_material[hit->first]].name;
+    calibration_->pick(p, material + " " + format("(%.3f, %.3f, %.3f)", p.x, p.y, p.z));
+    if (calibration_->predicted_pixel())
+      calibration_->set_cross_hair(*calibration_->predicted_pixel());
+    ++calibration_version_;
+  }
+
+  // Arrows move the cross-hair by 1 px (10 with shift), Enter confirms, Backspace removes the
+  // last point.
+  void calibration_keys(const ImGuiIO& io) {
+    const double step = io.KeyShift ? 10 : 1;
+    const std::pair<ImGuiKey, glm::dvec2> moves[] = {{ImGuiKey_LeftArrow, {-step, 0}},
+                                                     {ImGuiKey_RightArrow, {step, 0}},
+                                                     {ImGuiKey_UpArrow, {0, -step}},
+                                                     {ImGuiKey_DownArrow, {0, step}}};
+    for (const auto& [key, d] : moves)
+      if (ImGui::IsKeyPressed(key)) {
+        calibration_->move_cross_hair(d.x, d.y);
+        ++calibration_version_;
+      }
+    if (ImGui::IsKeyPressed(ImGuiKey_Enter) && calibration_->picked()) confirm_point();
+    if (ImGui::IsKeyPressed(ImGuiKey_Backspace) && calibration_->remove_last())
+      ++calibration_version_;
+  }
+
+  void confirm_point() {
+    calibration_->confirm();
+    ++calibration_version_;
+    if (int(calibration_->points().size()) >= calibration_->points_needed()) {
+      try {
+        calibration_->solve();
+      } catch (const InputError& e) {
+        message_ = e.what();  // e.g. all points in one plane so far: click on another surface
+      }
+    }
+  }
+
+  void calibration_tab() {
+    CalibrationSession& c = *calibration_;
+    if (ImGui::Checkbox("Calibrating (the projector shows the cross-hair)", &calibrating_))
+      shown_calibration_ = projected_ = ~std::uint64_t{0};  // show the one chosen again
+    ImGui::Checkbox("Snap to corners within", &snap_);
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(80);
+    ImGui::SliderFloat("cm", &snap_cm_, 0.5f, 20.0f, "%.1f");
+    if (c.picked())
+      ImGui::TextWrapped("Picked: (%.3f, %.3f, %.3f): move the cross-hair onto it in the room",
+                         c.picked()->x, c.picked()->y, c.picked()->z);
+    else
+      ImGui::TextWrapped("Click a model point in the view (a corner you can find in the room)");
+    float aim[2] = {float(c.cross_hair().x), float(c.cross_hair().y)};
+    if (ImGui::DragFloat2("cross-hair px", aim, 0.25f, 0.0f, float(std::max(c.width(), c.height())),
+                          "%.0f")) {
+      c.set_cross_hair({std::round(aim[0]), std::round(aim[1])});
+      ++calibration_version_;
+    }
+    ImGui::TextDisabled("arrows: 1 px, shift: 10 px; Enter: confirm; Backspace: remove last");
+    if (ImGui::Button("Confirm point") && c.picked()) confirm_point();
+    ImGui::SameLine();
+    if (ImGui::Button("Remove last") && c.remove_last()) ++calibration_version_;
+    ImGui::SameLine();
+    if (ImGui::Button("Solve")) {
+      c.solve();
+      ++calibration_version_;
+    }
+    for (const std::string& line : c.summary()) ImGui::TextWrapped("%s", line.c_str());
+    if (c.solution() && ImGui::Button("Save calibration")) {
+      c.save(options_.calibrate_out, options_.calibrate_points_out);
+      message_ =
+          "wrote " + options_.calibrate_out +
+          (options_.calibrate_points_out.empty() ? "" : " and " + options_.calibrate_points_out);
+      log_ << "ca-view: " << message_ << "\n";
+      saved_calibration_ = true;
+    }
+    if (saved_calibration_ && ImGui::Button("Project the design with it")) {
+      options_.projector_calibration = options_.calibrate_out;
+      calibrating_ = false;
+      projected_ = ~std::uint64_t{0};
+    }
+    for (const Correspondence& p : c.points())
+      ImGui::TextDisabled("%d: (%.3f, %.3f, %.3f) at (%.0f, %.0f)", p.index, p.world.x, p.world.y,
+                          p.world.z, p.pixel.x, p.pixel.y);
   }
 
   // ---- The panel ----
@@ -375,6 +519,10 @@ class App : public ScriptHost {
       }
       if (ImGui::BeginTabItem("Variants")) {
         variants_tab();
+        ImGui::EndTabItem();
+      }
+      if (calibration_ && ImGui::BeginTabItem("Calibrate")) {
+        calibration_tab();
         ImGui::EndTabItem();
       }
       ImGui::EndTabBar();
@@ -701,6 +849,11 @@ class App : public ScriptHost {
   std::unique_ptr<ViewerSession> session_;
   std::unique_ptr<ProjectorWindow> projector_;
   std::uint64_t projected_ = ~std::uint64_t{0};
+  std::unique_ptr<CalibrationSession> calibration_;
+  bool calibrating_ = false, snap_ = true, saved_calibration_ = false;
+  float snap_cm_ = 5;
+  std::unique_ptr<gl::Texture2D> cross_hair_texture_;
+  std::uint64_t calibration_version_ = 0, shown_calibration_ = ~std::uint64_t{0};
   std::unique_ptr<ScriptRunner> script_;
   bool script_finished_ = false, quit_ = false;
   int exit_code_ = 0;

@@ -26,6 +26,12 @@ struct WindowOptions {
   std::string projector_calibration, projector_surface;
   ProjectorSettings projector_settings;
   int projector_monitor = -1;
+  // Click-to-calibrate (viewer/calibration_session.h, docs/projector.md "Calibrating in the
+  // window"): the projector on `projector_monitor` shows a cross-hair; the solved calibration
+  // is written to `calibrate_out`, the clicked points to `calibrate_points_out` (optional).
+  std::string calibrate_out, calibrate_points_out;
+  int calibrate_width = 0, calibrate_height = 0;  // the projector's pixels; 0: the monitor's
+  double calibrate_flux_lm = 0;                   // its light output, for the file
 };
 
 // Runs until the window closes or the script quits; returns the exit code (0, or 1 after a

@@ -246,5 +246,31 @@ TEST(WindowSession, ProjectorOutputOpensFullScreenOnTheChosenMonitor) {
       << bad_log;
 }
 
+TEST(WindowSession, CalibrationModeShowsTheCrossHairOnTheProjector) {
+  if (!xvfb_available()) GTEST_SKIP() << "xvfb-run is not installed";
+  const Session& s = run_session();  // for its folder
+  std::ofstream(s.dir / "calibrate-session.txt") << "wait-loaded\nprint calibrating\nquit\n";
+  auto run = [&](const std::string& flags) {
+    const std::string command =
+        "cd " + s.dir.string() + " && xvfb-run -a -s '-screen 0 1024x768x24' " CA_VIEW_BINARY " " +
+        test::window_room_model().string() + " --size 800x500 --script calibrate-session.txt " +
+        flags + " > calibrate-log.txt 2>&1";
+    const int status = std::system(command.c_str());
+    return std::pair{WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                     read_file(s.dir / "calibrate-log.txt")};
+  };
+  const auto [ok, log] =
+      run("--calibrate-projector clicked.json --projector-monitor 0 --projector-resolution "
+          "320x200 --flux-lm 3000");
+  EXPECT_EQ(ok, 0) << log;
+  EXPECT_NE(log.find("calibrating a 320x200 projector"), std::string::npos) << log;
+  EXPECT_NE(log.find("calibrating\n"), std::string::npos) << log;
+  const auto [bad, bad_log] = run("--calibrate-projector clicked.json --projector-monitor 0");
+  EXPECT_EQ(bad, 1);
+  EXPECT_NE(bad_log.find("--calibrate-projector needs the projector's light output: --flux-lm N"),
+            std::string::npos)
+      << bad_log;
+}
+
 }  // namespace
 }  // namespace ca

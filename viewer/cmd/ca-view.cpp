@@ -93,6 +93,18 @@ int main(int argc, char** argv) {
   app.add_option(
       "--projector-monitor", projector_monitor,
       "in the window: show the projector output full screen on this monitor (0, 1, ...)");
+  std::string calibrate_out, calibrate_points_out, calibrate_size;
+  double calibrate_flux_lm = 0;
+  app.add_option("--calibrate-projector", calibrate_out,
+                 "in the window: calibrate the projector on --projector-monitor by clicking model "
+                 "points and aiming its cross-hair at them; writes this calibration "
+                 "(docs/projector.md)");
+  app.add_option("--calibration-points", calibrate_points_out,
+                 "with --calibrate-projector: also write the clicked points (POINTS.json)");
+  app.add_option("--projector-resolution", calibrate_size,
+                 "with --calibrate-projector: the projector's pixels WxH (default: the monitor's)");
+  app.add_option("--flux-lm", calibrate_flux_lm,
+                 "with --calibrate-projector: the projector's light output (ANSI lumens)");
   return ca::tool_main("ca-view", app, argc, argv, [&] {
     try {
       ca::parse_size(size, &request.width, &request.height);
@@ -118,8 +130,17 @@ int main(int argc, char** argv) {
         window.projector_surface = projector.surface;
         window.projector_settings = projector.settings;
         window.projector_monitor = projector_monitor;
+        window.calibrate_out = calibrate_out;
+        window.calibrate_points_out = calibrate_points_out;
+        window.calibrate_flux_lm = calibrate_flux_lm;
+        if (!calibrate_size.empty())
+          ca::parse_size(calibrate_size, &window.calibrate_width, &window.calibrate_height);
         return ca::run_window_app(window, std::cerr);
       }
+      if (!calibrate_out.empty())
+        throw ca::InputError(
+            "--calibrate-projector is for the window (the headless solver is "
+            "ca-calibrate-projector POINTS.json -o CAL.json)");
       if (!script.empty()) {
         if (!request.png.empty())
           throw ca::InputError(
