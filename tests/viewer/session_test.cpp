@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <utility>
 #include <vector>
 
@@ -82,6 +83,56 @@ TEST(ViewerSession, ProgressiveFramesConvergeToTheSameValues) {
   EXPECT_EQ(progressive.error_bound_de00(), 0);
   const Evaluation a = progressive.evaluation(), b = waiting.evaluation();
   EXPECT_EQ(a.patch_radiosity, b.patch_radiosity);  // the same sequence of rounds
+}
+
+std::vector<std::uint8_t> texture_pixels(const gl::Texture2D& texture) {
+  int w = 0, h = 0;
+  CA_GL(glGetTextureLevelParameteriv(texture.id(), 0, GL_TEXTURE_WIDTH, &w));
+  CA_GL(glGetTextureLevelParameteriv(texture.id(), 0, GL_TEXTURE_HEIGHT, &h));
+  std::vector<std::uint8_t> pixels(4 * std::size_t(w) * h);
+  CA_GL(glPixelStorei(GL_PACK_ALIGNMENT, 1));
+  CA_GL(glGetTextureImage(texture.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                          static_cast<GLsizei>(pixels.size()), pixels.data()));
+  return pixels;
+}
+
+// The projector image follows each progressive frame (computed on the GPU from the display
+// values the view draws), and once converged it is the image of the converged design.
+TEST(ViewerSession, ProjectorFollowsProgressiveFrames) {
+  test::gl_context();
+  ViewerSession s(test::window_room_model().string(), EvalRequest{}, nullptr, EvaluatorChoice::Cpu);
+  s.set_progressive(true);
+  const std::string cal =
+      (std::filesystem::path(CA_SOURCE_DIR) / "examples/window-room/projector.json").string();
+  ProjectorSettings settings;
+  settings.scale = 0.02;  // fixed: the images compare pixel by pixel
+  s.draw(80, 50);
+  for (int k = 0; k < 1000 && !s.converged(); ++k) s.update();
+  for (const char* m : {"wall", "floor", "ceiling"})
+    s.set_reflectance(material(s.tables(), m), Rgb(0.95, 0.95, 0.95));
+  std::vector<std::vector<std::uint8_t>> frames;
+  std::uint64_t seen = s.evaluations();
+  for (int k = 0; k < 1000; ++k) {
+    s.update();
+    ASSERT_GT(s.evaluations(), seen);  // each update while refining changes the values
+    seen = s.evaluations();
+    s.update_projector(cal, "", settings);
+    if (frames.size() < 2 || s.converged()) frames.push_back(texture_pixels(s.projector_texture()));
+    if (s.converged()) break;
+  }
+  ASSERT_GE(frames.size(), 3u);
+  EXPECT_NE(frames[0], frames[1]);  // the second frame refined the first
+  const Image converged = s.projector_frame(cal, "", settings).input;
+  EXPECT_EQ(frames.back(), texture_pixels(s.projector_texture()));
+  // The last progressive frame is the converged design's image, read back for the PNG outputs
+  // (the texture in GL's row order, the image top row first).
+  const int w = converged.width, h = converged.height;
+  for (int y = 0; y < h; y += 7)
+    for (int x = 0; x < w; x += 5)
+      for (int k = 0; k < 4; ++k)
+        ASSERT_EQ(frames.back()[4 * (std::size_t(h - 1 - y) * w + x) + k],
+                  converged.pixel(x, y)[k]);
+  EXPECT_NE(frames[0], frames.back());
 }
 
 TEST(ViewerSession, UndoRedoAndOneStepPerDrag) {
