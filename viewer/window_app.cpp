@@ -208,12 +208,24 @@ class App : public ScriptHost {
     if (!options.calibrate_out.empty()) {
       if (!(options.calibrate_flux_lm > 0))
         throw InputError("--calibrate-projector needs the projector's light output: --flux-lm N");
-      const int w = options.calibrate_width > 0 ? options.calibrate_width : projector_->width();
-      const int h = options.calibrate_height > 0 ? options.calibrate_height : projector_->height();
-      calibration_ =
-          std::make_unique<CalibrationSession>(w, h, Json{{"flux_lm", options.calibrate_flux_lm}});
+      int w = options.calibrate_width > 0 ? options.calibrate_width : projector_->width();
+      int h = options.calibrate_height > 0 ? options.calibrate_height : projector_->height();
+      std::optional<PinholeIntrinsics> lens;
+      LensDistortion distortion;
+      if (!options.calibrate_lens.empty()) {
+        const ProjectorCalibration held = load_projector_calibration(options.calibrate_lens);
+        lens = held.intrinsics;
+        distortion = held.distortion;
+        w = held.intrinsics.width;
+        h = held.intrinsics.height;
+      }
+      calibration_ = std::make_unique<CalibrationSession>(
+          w, h, Json{{"flux_lm", options.calibrate_flux_lm}}, lens, distortion);
       calibrating_ = true;
-      log << "ca-view: calibrating a " << w << "x" << h << " projector: pick a model point, "
+      log << "ca-view: calibrating a " << w << "x" << h << " projector"
+          << (lens ? " (lens held from " + options.calibrate_lens + ": the pose from 4 points)"
+                   : std::string())
+          << ": pick a model point, "
           << "move the cross-hair onto it in the room, confirm (Enter); writes "
           << options.calibrate_out << "\n";
     }

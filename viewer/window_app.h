@@ -32,6 +32,9 @@ struct WindowOptions {
   std::string calibrate_out, calibrate_points_out;
   int calibrate_width = 0, calibrate_height = 0;  // the projector's pixels; 0: the monitor's
   double calibrate_flux_lm = 0;                   // its light output, for the file
+  // Optional: a calibration file whose lens (resolution, intrinsics, distortion) is held, so
+  // that only the pose is solved (4 points suffice).
+  std::string calibrate_lens;
 };
 
 // Runs until the window closes or the script quits; returns the exit code (0, or 1 after a

@@ -265,6 +265,13 @@ TEST(WindowSession, CalibrationModeShowsTheCrossHairOnTheProjector) {
   EXPECT_EQ(ok, 0) << log;
   EXPECT_NE(log.find("calibrating a 320x200 projector"), std::string::npos) << log;
   EXPECT_NE(log.find("calibrating\n"), std::string::npos) << log;
+  // With a held lens: its resolution, the pose from 4 points.
+  const auto [held, held_log] =
+      run("--calibrate-projector clicked.json --projector-monitor 0 --calibration-lens cal.json "
+          "--flux-lm 3000");
+  EXPECT_EQ(held, 0) << held_log;
+  EXPECT_NE(held_log.find("calibrating a 320x200 projector (lens held"), std::string::npos)
+      << held_log;
   const auto [bad, bad_log] = run("--calibrate-projector clicked.json --projector-monitor 0");
   EXPECT_EQ(bad, 1);
   EXPECT_NE(bad_log.find("--calibrate-projector needs the projector's light output: --flux-lm N"),

@@ -103,6 +103,10 @@ int main(int argc, char** argv) {
                  "with --calibrate-projector: also write the clicked points (POINTS.json)");
   app.add_option("--projector-resolution", calibrate_size,
                  "with --calibrate-projector: the projector's pixels WxH (default: the monitor's)");
+  std::string calibrate_lens;
+  app.add_option("--calibration-lens", calibrate_lens,
+                 "with --calibrate-projector: hold this calibration's lens (resolution, "
+                 "intrinsics, distortion) and solve only the pose (4 points)");
   app.add_option("--flux-lm", calibrate_flux_lm,
                  "with --calibrate-projector: the projector's light output (ANSI lumens)");
   return ca::tool_main("ca-view", app, argc, argv, [&] {
@@ -133,6 +137,7 @@ int main(int argc, char** argv) {
         window.calibrate_out = calibrate_out;
         window.calibrate_points_out = calibrate_points_out;
         window.calibrate_flux_lm = calibrate_flux_lm;
+        window.calibrate_lens = calibrate_lens;
         if (!calibrate_size.empty())
           ca::parse_size(calibrate_size, &window.calibrate_width, &window.calibrate_height);
         return ca::run_window_app(window, std::cerr);
