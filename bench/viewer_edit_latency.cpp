@@ -265,11 +265,12 @@ int main(int argc, char** argv) {
           "  new: GPU evaluation, projector passes on the GPU: %.1f ms (the passes alone %.1f ms)\n"
           "  new: the viewer's CPU display path (CPU evaluation, upload), projector passes on the "
           "GPU: %.1f ms\n"
-          "  the passes by part (one profiled run, wall ms, glFinish between): sun check %.1f ms, designed "
-          "radiance %.1f ms, fit %.1f ms, compensation %.1f ms\n",
+          "  the passes by part (one profiled run, wall ms, glFinish between): sun check %.1f ms, "
+          "designed "
+          "radiance %.1f ms, fit %.1f ms, compensation %.1f ms, copy %.1f ms\n",
           cal.intrinsics.width, cal.intrinsics.height, repeats, old_ms, read_ms, compensate_ms,
           compensate_cpu_ms, gpu_ms, gpu_pass_ms, cpu_fed_ms, parts.sun_ms, parts.designed_ms,
-          parts.fit_ms, parts.compensate_ms);
+          parts.fit_ms, parts.compensate_ms, parts.copy_ms);
     }
 
     if (projector_only && !projector.empty()) return ca::kExitOk;

@@ -417,7 +417,6 @@ std::string projector_compensate() {
          buffer(kProjPacked, "writeonly", "uint image_out[]") +
          buffer(kProjFlags, "writeonly", "uint flags[]") + R"(
 uniform float scale;
-uniform int width, height;
 uniform vec3 white;
 uniform vec3 ambient;
 uniform int rows;      // response table rows; 0: the gamma curve
@@ -442,11 +441,9 @@ float input_for(int c, float light) {
 uint byte_of(float v) { return uint(floor(clamp(v, 0.0, 1.0) * 255.0 + 0.5)); }
 // Pixel i's input into the image, its flags returned: 1 surface, 2 too bright, 4 too dark.
 uint compensate_pixel(uint i) {
-  uint x = i % uint(width), y = i / uint(width);
-  uint bottom_up = (uint(height) - 1u - y) * uint(width) + x;
   uint p = pixel_patch[i];
   if (p == kNone) {
-    image_out[bottom_up] = 0xff000000u;
+    image_out[i] = 0xff000000u;
     return 0u;
   }
   vec4 r = real_surface[i];
@@ -471,7 +468,7 @@ uint compensate_pixel(uint i) {
     if (light < black[c] - kSlack * max(1.0, abs(black[c]))) dark = true;
     signal[c] = input_for(c, min(light, 1.0));
   }
-  image_out[bottom_up] = byte_of(signal.r) | (byte_of(signal.g) << 8) | (byte_of(signal.b) << 16) | 0xff000000u;
+  image_out[i] = byte_of(signal.r) | (byte_of(signal.g) << 8) | (byte_of(signal.b) << 16) | 0xff000000u;
   return 1u | (bright ? 2u : 0u) | (dark ? 4u : 0u);
 }
 // Counted only where clipped (a few per cent of the pixels): few atomic operations.

@@ -243,8 +243,6 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
   m.flags.bind_storage(shaders::kProjFlags);
   const ProjectorResponse& r = output.response;
   CA_GL(glProgramUniform1f(c.id(), c.uniform("scale"), static_cast<float>(stats_.scale)));
-  CA_GL(glProgramUniform1i(c.id(), c.uniform("width"), m.view.width()));
-  CA_GL(glProgramUniform1i(c.id(), c.uniform("height"), m.view.height()));
   set_vec3(c, "white", output.white);
   set_vec3(c, "ambient", ambient);
   CA_GL(glProgramUniform1i(c.id(), c.uniform("rows"), m.response_rows));
@@ -252,6 +250,7 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
   CA_GL(glProgramUniform1f(c.id(), c.uniform("black_level"), static_cast<float>(r.black_level())));
   set_vec3(c, "black", Rgb(r.black(0), r.black(1), r.black(2)));
   dispatch(c, m.pixels);
+  lap(&timings_.compensate_ms);
 
   // Into the texture the projector window shows (a copy on the GPU, from the pixel buffer).
   CA_GL(glBindBuffer(GL_PIXEL_UNPACK_BUFFER, m.packed.id()));
@@ -265,7 +264,7 @@ const ProjectorStats& GpuProjector::update(const DisplaySource& source, Renderer
   stats_.surface_pixels = m.surface_pixels;
   stats_.too_bright = counts[2];
   stats_.too_dark = counts[3];
-  lap(&timings_.compensate_ms);
+  lap(&timings_.copy_ms);
   if (profiling_)
     timings_.total_ms = std::chrono::duration<double, std::milli>(last - start).count();
   return stats_;
@@ -306,7 +305,7 @@ ProjectorFrame GpuProjector::read_frame(const DisplaySource& source,
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const std::size_t i = std::size_t(y) * w + x;
-      const std::uint32_t v = packed[std::size_t(h - 1 - y) * w + x];  // GL's rows bottom up
+      const std::uint32_t v = packed[i];
       for (int k = 0; k < 4; ++k) frame.input.rgba[4 * i + k] = std::uint8_t(v >> (8 * k));
       if (!(flags[i] & 1u)) continue;
       std::copy_n(&designed[4 * i], 3, &frame.designed[3 * i]);

@@ -40,7 +40,8 @@ struct ProjectorTimings {
   double sun_ms = 0;         // checking the sun (and its factor again when it moved)
   double designed_ms = 0;    // corners, designed radiance, overreach and its histogram
   double fit_ms = 0;         // the quantile: histogram read back, one bin's values sorted
-  double compensate_ms = 0;  // the compensation and the copy into the texture
+  double compensate_ms = 0;  // the compensation
+  double copy_ms = 0;        // the copy into the texture, the clipped counts read back
   double total_ms = 0;
 };
 
@@ -61,7 +62,8 @@ class GpuProjector {
   const ProjectorStats& stats() const { return stats_; }
   void set_profiling(bool on) { profiling_ = on; }
   const ProjectorTimings& timings() const { return timings_; }
-  // The image to project after update(): RGBA8, GL's row order (bottom row first).
+  // The image to project after update(): RGBA8, the image's row order (top row first, so
+  // upside down for GL: draw it flipped).
   const gl::Texture2D& input_texture() const;
   // The per-pixel sun factor in use (ProjectorView::sun_factors), for the CPU reference.
   const std::vector<float>& sun_factor() const { return sun_factor_; }

@@ -150,8 +150,9 @@ class ProjectorWindow {
   ProjectorWindow(const ProjectorWindow&) = delete;
   ProjectorWindow& operator=(const ProjectorWindow&) = delete;
 
-  // Shows `texture` (RGBA8, width × height, GL's row order; the main window's objects); the
-  // main window's context is current before and after.
+  // Shows `texture` (RGBA8, width × height, the image's top row first, as the GPU projector
+  // writes it: drawn flipped; the main window's objects); the main window's context is current
+  // before and after.
   void show(const gl::Texture2D& texture, int width, int height) {
     CA_GL(glFinish());  // what made the texture is complete before the other context reads it
     glfwMakeContextCurrent(handle_);
@@ -166,7 +167,7 @@ class ProjectorWindow {
     CA_GL(glClearColor(0, 0, 0, 1));
     CA_GL(glClear(GL_COLOR_BUFFER_BIT));
     // The calibration's resolution is the projector's; a monitor of another size is filled.
-    CA_GL(glBlitNamedFramebuffer(fbo_, 0, 0, 0, width, height, 0, 0, w, h, GL_COLOR_BUFFER_BIT,
+    CA_GL(glBlitNamedFramebuffer(fbo_, 0, 0, 0, width, height, 0, h, w, 0, GL_COLOR_BUFFER_BIT,
                                  GL_LINEAR));
     glfwSwapBuffers(handle_);
     glfwMakeContextCurrent(share_);
@@ -313,14 +314,9 @@ class App : public ScriptHost {
     const Image image = calibration_->projector_image();
     if (!cross_hair_texture_)
       cross_hair_texture_ = std::make_unique<gl::Texture2D>(GL_RGBA8, image.width, image.height);
-    std::vector<std::uint8_t> rows(image.rgba.size());
-    const std::size_t stride = 4 * std::size_t(image.width);
-    for (int y = 0; y < image.height; ++y)  // GL's first row is the bottom one
-      std::copy_n(image.rgba.data() + std::size_t(y) * stride, stride,
-                  rows.data() + (image.height - 1 - y) * stride);
-    CA_GL(glPixelStorei(GL_UNPACK_ALIGNMENT, 1));
+    CA_GL(glPixelStorei(GL_UNPACK_ALIGNMENT, 1));  // top row first, as show() takes it
     CA_GL(glTextureSubImage2D(cross_hair_texture_->id(), 0, 0, 0, image.width, image.height,
-                              GL_RGBA, GL_UNSIGNED_BYTE, rows.data()));
+                              GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data()));
     projector_->show(*cross_hair_texture_, image.width, image.height);
     shown_calibration_ = calibration_version_;
   }

@@ -125,13 +125,8 @@ TEST(ViewerSession, ProjectorFollowsProgressiveFrames) {
   const Image converged = s.projector_frame(cal, "", settings).input;
   EXPECT_EQ(frames.back(), texture_pixels(s.projector_texture()));
   // The last progressive frame is the converged design's image, read back for the PNG outputs
-  // (the texture in GL's row order, the image top row first).
-  const int w = converged.width, h = converged.height;
-  for (int y = 0; y < h; y += 7)
-    for (int x = 0; x < w; x += 5)
-      for (int k = 0; k < 4; ++k)
-        ASSERT_EQ(frames.back()[4 * (std::size_t(h - 1 - y) * w + x) + k],
-                  converged.pixel(x, y)[k]);
+  // (both top row first).
+  EXPECT_EQ(frames.back(), converged.rgba);
   EXPECT_NE(frames[0], frames.back());
 }
 
