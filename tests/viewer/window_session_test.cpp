@@ -248,16 +248,23 @@ TEST(WindowSession, ProjectorOutputOpensFullScreenOnTheChosenMonitor) {
 
 TEST(WindowSession, CalibrationModeShowsTheCrossHairOnTheProjector) {
   if (!xvfb_available()) GTEST_SKIP() << "xvfb-run is not installed";
-  const Session& s = run_session();  // for its folder
-  std::ofstream(s.dir / "calibrate-session.txt") << "wait-loaded\nprint calibrating\nquit\n";
+  // Its own folder (not the scripted session's, which would run it first in this process).
+  const fs::path dir =
+      fs::path(CA_BINARY_DIR) / "test-output" / ("window-calibrate-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "cal.json")
+      << R"({"resolution": [320, 200], "intrinsics": {"fx": 300, "fy": 300, "cx": 159.5, "cy": 99.5},
+      "pose": {"position": [2.5, -0.6, 2.5], "target": [2.5, -4.0, 1.2]}, "output": {"flux_lm": 3000}})";
+  std::ofstream(dir / "calibrate-session.txt") << "wait-loaded\nprint calibrating\nquit\n";
   auto run = [&](const std::string& flags) {
     const std::string command =
-        "cd " + s.dir.string() + " && xvfb-run -a -s '-screen 0 1024x768x24' " CA_VIEW_BINARY " " +
+        "cd " + dir.string() + " && xvfb-run -a -s '-screen 0 1024x768x24' " CA_VIEW_BINARY " " +
         test::window_room_model().string() + " --size 800x500 --script calibrate-session.txt " +
         flags + " > calibrate-log.txt 2>&1";
     const int status = std::system(command.c_str());
     return std::pair{WIFEXITED(status) ? WEXITSTATUS(status) : -1,
-                     read_file(s.dir / "calibrate-log.txt")};
+                     read_file(dir / "calibrate-log.txt")};
   };
   const auto [ok, log] =
       run("--calibrate-projector clicked.json --projector-monitor 0 --projector-resolution "
