@@ -68,7 +68,7 @@ enum ProjectorBinding : unsigned {
   kProjReach = 11,      // per pixel: max_c designed / reachable (−1: no surface)
   kProjHistogram = 12,  // kProjectorBins counts of reach by bin
   kProjCollected = 13,  // the reaches of one bin
-  kProjCounters = 14,   // collected, surface pixels, too bright, too dark
+  kProjCounters = 14,   // collected, (unused), too bright, too dark
   kProjResponse = 15,   // a response table: inputs, then the light of r, g, b
   kProjPacked = 16,     // per pixel RGBA8, top row first
   kProjFlags = 17,      // per pixel, top row first: 1 surface, 2 too bright, 4 too dark

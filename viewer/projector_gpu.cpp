@@ -154,10 +154,20 @@ struct GpuProjector::Impl {
     dispatch(collect_pass, pixels);
     std::uint32_t got = 0;
     counters.download(0, 4, &got);
-    CA_CHECK_EQ(got, counts[std::size_t(bin)]);
-    std::vector<float> values(got);
-    collected.download(0, values.size() * 4, values.data());
-    const auto at = values.begin() + std::ptrdiff_t(k - below);
+    std::vector<float> values;
+    std::size_t rank = k - below;
+    if (got == counts[std::size_t(bin)]) {
+      values.resize(got);
+      collected.download(0, values.size() * 4, values.data());
+    } else {
+      // A driver whose two passes put a value into different bins: every overreach, read back.
+      std::vector<float> all(pixels);
+      reach.download(0, all.size() * 4, all.data());
+      for (float r : all)
+        if (r >= 0) values.push_back(r);
+      rank = k;
+    }
+    const auto at = values.begin() + std::ptrdiff_t(rank);
     std::nth_element(values.begin(), at, values.end());
     const double q = *at;
     return q > 0 ? 1 / q : 1;
