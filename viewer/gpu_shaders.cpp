@@ -449,25 +449,27 @@ uint compensate_pixel(uint i) {
   vec4 r = real_surface[i];
   vec3 rho = r.rgb, target = designed[i].rgb * scale;
   vec3 reachable = rho / kPi * (ambient + r.a * white);
-  // Too bright: dim the whole colour until its most demanding channel is reachable.
-  float dim = 1.0;
-  for (int c = 0; c < 3; ++c)
-    if (reachable[c] > kTiny && target[c] > reachable[c] * (1.0 + kSlack))
-      dim = min(dim, reachable[c] / target[c]);
-  bool bright = dim < 1.0, dark = false;
-  vec3 want = target * dim, signal = vec3(0.0);
-  for (int c = 0; c < 3; ++c) {
-    float gain = rho[c] / kPi * r.a * white[c];
-    if (gain <= kTiny) {
-      float fixed_light = rho[c] / kPi * ambient[c];
-      bright = bright || want[c] > fixed_light * (1.0 + kSlack) + kTiny;
-      dark = dark || want[c] < fixed_light * (1.0 - kSlack) - kTiny;
-      continue;
-    }
-    float light = (want[c] - rho[c] / kPi * ambient[c]) / gain;
-    if (light < black[c] - kSlack * max(1.0, abs(black[c]))) dark = true;
-    signal[c] = input_for(c, min(light, 1.0));
-  }
+  // Too bright: dim the whole colour until its most demanding channel is reachable (the
+  // channels that reach nothing left out). Branch-free: one invocation per SIMD lane.
+  vec3 reaches = vec3(greaterThan(reachable, vec3(kTiny)));
+  vec3 ratio = reaches * target / max(reachable, vec3(1e-30));
+  float worst = max(ratio.r, max(ratio.g, ratio.b));
+  float dim = worst > 1.0 + kSlack ? 1.0 / worst : 1.0;
+  vec3 want = target * dim;
+  vec3 gain = rho / kPi * r.a * white, ambient_light = rho / kPi * ambient;
+  vec3 fixed_channel = vec3(lessThanEqual(gain, vec3(kTiny)));  // the projector can't change it
+  vec3 light = (want - ambient_light) / max(gain, vec3(1e-30));
+  vec3 lit = vec3(1.0) - fixed_channel;
+  bool bright = dim < 1.0 ||
+                any(greaterThan(fixed_channel * (want - ambient_light * (1.0 + kSlack) - kTiny), vec3(0.0)));
+  bool dark = any(greaterThan(fixed_channel * (ambient_light * (1.0 - kSlack) - kTiny - want), vec3(0.0))) ||
+              any(greaterThan(lit * (black - kSlack * max(vec3(1.0), abs(black)) - light), vec3(0.0)));
+  vec3 capped = min(light, vec3(1.0)), signal;
+  if (rows == 0)
+    signal = pow(clamp((capped - black_level) / (1.0 - black_level), 0.0, 1.0), vec3(1.0 / gamma));
+  else
+    signal = vec3(input_for(0, capped.r), input_for(1, capped.g), input_for(2, capped.b));
+  signal *= lit;
   image_out[i] = byte_of(signal.r) | (byte_of(signal.g) << 8) | (byte_of(signal.b) << 16) | 0xff000000u;
   return 1u | (bright ? 2u : 0u) | (dark ? 4u : 0u);
 }

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 
@@ -176,6 +178,23 @@ TEST(GpuProjector, EqualsTheCpuReferenceFixedScaleFlatWithAResponseTable) {
   settings.ambient_lx = 3;
   settings.ambient_tint = Rgb(1.1, 1.0, 0.8);
   expect_gpu_equals_cpu(cal, SurfaceReflectance::load("", r.tables, 120, 80), settings);
+}
+
+TEST(GpuProjector, EqualsTheCpuReferenceTooDarkAndAChannelTheSurfaceCannotReflect) {
+  Room& r = room();
+  // Much ambient light (a tenth of the pixels' targets below it: too dark) and a wall without
+  // blue: that channel is the ambient light's alone (the compensation's fixed-channel case,
+  // too bright wherever the design has blue).
+  const std::filesystem::path json =
+      std::filesystem::path(CA_BINARY_DIR) / "test-output" / "gpu-projector-surface.json";
+  std::filesystem::create_directories(json.parent_path());
+  std::ofstream(json) << R"({"wall": [0.7, 0.45, 0.0], "floor": "#806040"})";
+  const ProjectorCalibration cal =
+      calibration({2.5, -3.0, 1.5}, {2.5, 0, 1.2}, 120, 80, 90, R"({"flux_lm": 1500})");
+  ProjectorSettings settings;
+  settings.ambient_lx = 15;
+  settings.scale = 0.006;
+  expect_gpu_equals_cpu(cal, SurfaceReflectance::load(json.string(), r.tables, 120, 80), settings);
 }
 
 // The sun's edge on the floor as the projector shows it: per projector pixel the floor point
