@@ -17,9 +17,11 @@ add_library(ca_viewer STATIC
   projector_calibration.cpp
   surface_reflectance.cpp
   projector.cpp
+  projector_gpu.cpp
   calibration_points.cpp
   calibration_solver.cpp
   calibration_request.cpp
+  calibration_session.cpp
   projector_radiometry.cpp
   projector_radiometry_request.cpp
   colour_card.cpp

@@ -290,4 +290,199 @@ void main() {
 )";
 }
 
+// ---- The projector image ----
+
+namespace {
+
+std::string projector_prelude() {
+  std::string s = "#version 450\nlayout(local_size_x = 64) in;\n";
+  s += "const int kBins = " + std::to_string(kProjectorBins) + ";\n";
+  s += R"(uniform uint count;
+uint invocation() { return gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x; }
+const float kPi = 3.14159265358979;
+const uint kNone = 0xffffffffu;
+// The histogram bin of an overreach: 0 for none (0), else 64 per octave about 1.
+int bin_of(float r) {
+  if (!(r > 0.0)) return 0;
+  return clamp(int(floor(log2(r) * 64.0)) + kBins / 2, 1, kBins - 1);
+}
+)";
+  return s;
+}
+
+}  // namespace
+
+std::string projector_corners() {
+  return projector_prelude() + buffer(kProjCornerOffsets, "readonly", "uint corner_offsets[]") +
+         buffer(kProjCornerPatches, "readonly", "uint corner_patches[]") +
+         buffer(kProjPatchArea, "readonly", "float patch_area[]") +
+         buffer(kProjDisplay, "readonly", "vec4 display[]") +
+         buffer(kProjCorners, "writeonly", "vec4 corners[]") + R"(
+void main() {
+  uint c = invocation();
+  if (c >= count) return;
+  vec4 sum = vec4(0.0);
+  float w = 0.0;
+  for (uint k = corner_offsets[c]; k < corner_offsets[c + 1u]; ++k) {
+    uint p = corner_patches[k];
+    sum += patch_area[p] * display[p];
+    w += patch_area[p];
+  }
+  corners[c] = w > 0.0 ? sum / w : display[c / 3u];
+}
+)";
+}
+
+std::string projector_designed() {
+  return projector_prelude() + buffer(kProjDisplay, "readonly", "vec4 display[]") +
+         buffer(kProjCorners, "readonly", "vec4 corners[]") +
+         buffer(kProjPixelPatch, "readonly", "uint pixel_patch[]") +
+         buffer(kProjWeights, "readonly", "vec4 weights[]") +
+         buffer(kProjSurface, "readonly", "vec4 surface[]") +
+         buffer(kProjSunFactor, "readonly", "float sun_factor[]") +
+         buffer(kProjReal, "readonly", "vec4 real_surface[]") +
+         buffer(kProjDesigned, "writeonly", "vec4 designed[]") +
+         buffer(kProjReach, "writeonly", "float reach[]") +
+         buffer(kProjHistogram, "coherent", "uint histogram[]") + R"(
+uniform bool smooth_shading;
+uniform vec3 sun_lx;    // the sun's normal illuminance per channel
+uniform vec3 white;     // the projector's full white, luminance 1
+uniform vec3 ambient;   // lx per channel
+uniform bool fit;       // count the overreach into the histogram
+uniform uint pixels;
+const uint kRun = 8u;   // consecutive pixels per invocation: one histogram add per run of a bin
+// Pixel i's designed radiance and overreach (−1: no surface).
+float designed_pixel(uint i) {
+  uint p = pixel_patch[i];
+  if (p == kNone) { reach[i] = -1.0; return -1.0; }
+  vec3 l;
+  if (smooth_shading) {
+    vec3 w = weights[i].xyz;
+    l = corners[3u * p].rgb * w.x + corners[3u * p + 1u].rgb * w.y + corners[3u * p + 2u].rgb * w.z;
+  } else {
+    l = display[p].rgb;
+  }
+  l = (l + surface[p].rgb * sun_lx * sun_factor[i]) / kPi;
+  designed[i] = vec4(l, 0.0);
+  vec4 r = real_surface[i];
+  vec3 reachable = r.rgb / kPi * (ambient + r.a * white);
+  float worst = 0.0;
+  for (int c = 0; c < 3; ++c)
+    if (reachable[c] > 1e-12) worst = max(worst, l[c] / reachable[c]);
+  reach[i] = worst;
+  return worst;
+}
+void main() {
+  uint first = invocation() * kRun;
+  if (invocation() >= count) return;
+  int run_bin = -1;
+  uint run = 0u;
+  for (uint i = first; i < min(first + kRun, pixels); ++i) {
+    float worst = designed_pixel(i);
+    if (!fit || worst < 0.0) continue;
+    int b = bin_of(worst);
+    if (b != run_bin) {
+      if (run > 0u) atomicAdd(histogram[run_bin], run);
+      run_bin = b;
+      run = 0u;
+    }
+    ++run;
+  }
+  if (run > 0u) atomicAdd(histogram[run_bin], run);
+}
+)";
+}
+
+std::string projector_collect() {
+  return projector_prelude() + buffer(kProjReach, "readonly", "float reach[]") +
+         buffer(kProjCollected, "writeonly", "float collected[]") +
+         buffer(kProjCounters, "coherent", "uint counters[]") + R"(
+uniform int target_bin;
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  float r = reach[i];
+  if (r < 0.0 || bin_of(r) != target_bin) return;
+  collected[atomicAdd(counters[0], 1u)] = r;
+}
+)";
+}
+
+std::string projector_compensate() {
+  return projector_prelude() + buffer(kProjPixelPatch, "readonly", "uint pixel_patch[]") +
+         buffer(kProjReal, "readonly", "vec4 real_surface[]") +
+         buffer(kProjDesigned, "readonly", "vec4 designed[]") +
+         buffer(kProjResponse, "readonly", "float response[]") +
+         buffer(kProjCounters, "coherent", "uint counters[]") +
+         buffer(kProjPacked, "writeonly", "uint image_out[]") +
+         buffer(kProjFlags, "writeonly", "uint flags[]") + R"(
+uniform float scale;
+uniform vec3 white;
+uniform vec3 ambient;
+uniform int rows;      // response table rows; 0: the gamma curve
+uniform float gamma, black_level;
+uniform vec3 black;    // the light at input 0 per channel (the curve's or the table's)
+const float kTiny = 1e-12;
+const float kSlack = 1e-6;  // float's round-off of the inversion (the CPU's double: 1e-9)
+// ProjectorResponse::input_for (viewer/projector_compensation.h).
+float input_for(int c, float light) {
+  if (rows == 0) {
+    float f = clamp((light - black_level) / (1.0 - black_level), 0.0, 1.0);
+    return pow(f, 1.0 / gamma);
+  }
+  int o = rows * (c + 1);
+  if (light <= response[o]) return 0.0;
+  if (light >= 1.0) return 1.0;
+  int k = 1;
+  while (response[o + k] < light) ++k;
+  float t = (light - response[o + k - 1]) / (response[o + k] - response[o + k - 1]);
+  return response[k - 1] + t * (response[k] - response[k - 1]);
+}
+uint byte_of(float v) { return uint(floor(clamp(v, 0.0, 1.0) * 255.0 + 0.5)); }
+// Pixel i's input into the image, its flags returned: 1 surface, 2 too bright, 4 too dark.
+uint compensate_pixel(uint i) {
+  uint p = pixel_patch[i];
+  if (p == kNone) {
+    image_out[i] = 0xff000000u;
+    return 0u;
+  }
+  vec4 r = real_surface[i];
+  vec3 rho = r.rgb, target = designed[i].rgb * scale;
+  vec3 reachable = rho / kPi * (ambient + r.a * white);
+  // Too bright: dim the whole colour until its most demanding channel is reachable (the
+  // channels that reach nothing left out). Branch-free: one invocation per SIMD lane.
+  vec3 reaches = vec3(greaterThan(reachable, vec3(kTiny)));
+  vec3 ratio = reaches * target / max(reachable, vec3(1e-30));
+  float worst = max(ratio.r, max(ratio.g, ratio.b));
+  float dim = worst > 1.0 + kSlack ? 1.0 / worst : 1.0;
+  vec3 want = target * dim;
+  vec3 gain = rho / kPi * r.a * white, ambient_light = rho / kPi * ambient;
+  vec3 fixed_channel = vec3(lessThanEqual(gain, vec3(kTiny)));  // the projector can't change it
+  vec3 light = (want - ambient_light) / max(gain, vec3(1e-30));
+  vec3 lit = vec3(1.0) - fixed_channel;
+  bool bright = dim < 1.0 ||
+                any(greaterThan(fixed_channel * (want - ambient_light * (1.0 + kSlack) - kTiny), vec3(0.0)));
+  bool dark = any(greaterThan(fixed_channel * (ambient_light * (1.0 - kSlack) - kTiny - want), vec3(0.0))) ||
+              any(greaterThan(lit * (black - kSlack * max(vec3(1.0), abs(black)) - light), vec3(0.0)));
+  vec3 capped = min(light, vec3(1.0)), signal;
+  if (rows == 0)
+    signal = pow(clamp((capped - black_level) / (1.0 - black_level), 0.0, 1.0), vec3(1.0 / gamma));
+  else
+    signal = vec3(input_for(0, capped.r), input_for(1, capped.g), input_for(2, capped.b));
+  signal *= lit;
+  image_out[i] = byte_of(signal.r) | (byte_of(signal.g) << 8) | (byte_of(signal.b) << 16) | 0xff000000u;
+  return 1u | (bright ? 2u : 0u) | (dark ? 4u : 0u);
+}
+// Counted only where clipped (a few per cent of the pixels): few atomic operations.
+void main() {
+  uint i = invocation();
+  if (i >= count) return;
+  uint f = compensate_pixel(i);
+  flags[i] = f;
+  if ((f & 2u) != 0u) atomicAdd(counters[2], 1u);
+  if ((f & 4u) != 0u) atomicAdd(counters[3], 1u);
+}
+)";
+}
+
 }  // namespace ca::shaders

@@ -246,5 +246,45 @@ TEST(WindowSession, ProjectorOutputOpensFullScreenOnTheChosenMonitor) {
       << bad_log;
 }
 
+TEST(WindowSession, CalibrationModeShowsTheCrossHairOnTheProjector) {
+  if (!xvfb_available()) GTEST_SKIP() << "xvfb-run is not installed";
+  // Its own folder (not the scripted session's, which would run it first in this process).
+  const fs::path dir =
+      fs::path(CA_BINARY_DIR) / "test-output" / ("window-calibrate-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "cal.json")
+      << R"({"resolution": [320, 200], "intrinsics": {"fx": 300, "fy": 300, "cx": 159.5, "cy": 99.5},
+      "pose": {"position": [2.5, -0.6, 2.5], "target": [2.5, -4.0, 1.2]}, "output": {"flux_lm": 3000}})";
+  std::ofstream(dir / "calibrate-session.txt") << "wait-loaded\nprint calibrating\nquit\n";
+  auto run = [&](const std::string& flags) {
+    const std::string command =
+        "cd " + dir.string() + " && xvfb-run -a -s '-screen 0 1024x768x24' " CA_VIEW_BINARY " " +
+        test::window_room_model().string() + " --size 800x500 --script calibrate-session.txt " +
+        flags + " > calibrate-log.txt 2>&1";
+    const int status = std::system(command.c_str());
+    return std::pair{WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                     read_file(dir / "calibrate-log.txt")};
+  };
+  const auto [ok, log] =
+      run("--calibrate-projector clicked.json --projector-monitor 0 --projector-resolution "
+          "320x200 --flux-lm 3000");
+  EXPECT_EQ(ok, 0) << log;
+  EXPECT_NE(log.find("calibrating a 320x200 projector"), std::string::npos) << log;
+  EXPECT_NE(log.find("calibrating\n"), std::string::npos) << log;
+  // With a held lens: its resolution, the pose from 4 points.
+  const auto [held, held_log] =
+      run("--calibrate-projector clicked.json --projector-monitor 0 --calibration-lens cal.json "
+          "--flux-lm 3000");
+  EXPECT_EQ(held, 0) << held_log;
+  EXPECT_NE(held_log.find("calibrating a 320x200 projector (lens held"), std::string::npos)
+      << held_log;
+  const auto [bad, bad_log] = run("--calibrate-projector clicked.json --projector-monitor 0");
+  EXPECT_EQ(bad, 1);
+  EXPECT_NE(bad_log.find("--calibrate-projector needs the projector's light output: --flux-lm N"),
+            std::string::npos)
+      << bad_log;
+}
+
 }  // namespace
 }  // namespace ca
