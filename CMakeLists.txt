@@ -60,6 +60,7 @@ endif()
 find_package(embree 3.13 REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(TinyGLTF REQUIRED)  # glTF 2.0 in (common/scene/gltf_reader.h) and out (viewer/gltf_export.h)
 find_package(CLI11 REQUIRED)
 find_package(OpenEXR 3 CONFIG REQUIRED)  # ca-pathtrace's .exr images
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)

@@ -11,7 +11,7 @@ packages=(
   libhdf5-openmpi-dev hdf5-tools
   libglm-dev libglfw3-dev libegl-dev libgl-dev libegl-mesa0 libgl1-mesa-dri
   libimgui-dev libstb-dev
-  nlohmann-json3-dev libcli11-dev
+  nlohmann-json3-dev libcli11-dev libtinygltf-dev
   libgtest-dev
   liblcms2-dev libcairo2-dev
   libopenexr-dev

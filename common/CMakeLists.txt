@@ -11,6 +11,7 @@ add_library(ca_common STATIC
   base/tool_main.cpp
   # scene/: scene.json, OBJ/MTL, triangles and patches, the examples
   scene/example_scenes.cpp
+  scene/gltf_reader.cpp
   scene/grids.cpp
   scene/obj_reader.cpp
   scene/patches.cpp
@@ -52,6 +53,8 @@ target_link_libraries(ca_common
 # HDR images (common/file/hdr_image.h): OpenEXR for .exr.
 find_package(OpenEXR REQUIRED CONFIG)
 target_link_libraries(ca_common PRIVATE OpenEXR::OpenEXR)
+# glTF models as geometry (common/scene/gltf_reader.h).
+target_link_libraries(ca_common PRIVATE TinyGLTF::TinyGLTF)
 
 # Thin command-line tools over ca_common; each only parses its arguments.
 function(ca_common_tool name source)

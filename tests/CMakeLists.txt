@@ -3,6 +3,7 @@ add_executable(common_tests
   common/error_test.cpp
   common/scene_test.cpp
   common/grids_test.cpp
+  common/gltf_reader_test.cpp
   common/photometry_test.cpp
   common/json_reader_test.cpp
   common/triangulate_test.cpp

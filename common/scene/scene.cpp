@@ -11,6 +11,7 @@
 #include "common/colour/colour.h"
 #include "common/file/json_reader.h"
 #include "common/file/text_file.h"
+#include "common/scene/gltf_reader.h"
 #include "common/scene/grids.h"
 #include "common/scene/obj_reader.h"
 #include "common/scene/triangulate.h"
@@ -508,9 +509,9 @@ std::filesystem::path read_geometry_path(const JsonNode& root,
   std::string ext = given.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".obj") {
-    node.fail(node.label() + " must be an OBJ file (.obj), got " + quote(given.string()) +
-              "; other formats are not read yet");
+  if (ext != ".obj" && !is_gltf_path(given)) {
+    node.fail(node.label() + " must be an OBJ (.obj) or glTF (.gltf, .glb) file, got " +
+              quote(given.string()) + "; other formats are not read yet");
   }
   return given.is_absolute() ? given : scene_file.parent_path() / given;
 }
@@ -802,6 +803,15 @@ class MeshBuilder {
 
 ObjModel read_model(const JsonNode& root, const std::filesystem::path& file) {
   std::string reason;
+  if (is_gltf_path(file)) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(file, ec)) {
+      const JsonNode node = root.required("geometry");
+      node.fail("cannot read the model " + quote(node.string()) + " (" + file.string() +
+                "): No such file");
+    }
+    return read_gltf(file);
+  }
   const std::optional<std::string> text = read_text_file(file, &reason);
   if (!text) {
     const JsonNode node = root.required("geometry");
@@ -837,6 +847,8 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
 
   scene.geometry_file = read_geometry_path(root, scene_file);
   read_frame(root, &scene);
+  if (is_gltf_path(scene.geometry_file) && scene.up != "y")
+    root.required("up").fail("a glTF model is +Y up (glTF 2.0); leave \"up\" out or give \"y\"");
   const ModelFrame frame = frame_of(scene);
   read_site(root, &scene);
   read_ground(root, &scene);

@@ -416,8 +416,8 @@ TEST_F(SceneTest, MissingGeometryIsNamed) {
 }
 
 TEST_F(SceneTest, GeometryMustBeObj) {
-  write("scene.json", "{\n\"geometry\": \"room.gltf\"}");
-  expect_error({"scene.json:2:", "must be an OBJ file", "room.gltf"});
+  write("scene.json", "{\n\"geometry\": \"room.fbx\"}");
+  expect_error({"scene.json:2:", "must be an OBJ", "room.fbx"});
 }
 
 TEST_F(SceneTest, ReflectanceAboveOneNamesMaterialAndChannel) {
