@@ -154,6 +154,7 @@ add_executable(viewer_tests
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp
   viewer/window_view_test.cpp
+  viewer/gltf_grid_test.cpp
   viewer/projector_radiometry_cli_test.cpp  # last: its headless runs end the EGL contexts
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
@@ -161,7 +162,8 @@ target_link_libraries(viewer_tests PRIVATE PkgConfig::STB CLI11::CLI11)  # colou
 target_compile_definitions(viewer_tests PRIVATE
   CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CA_BINARY_DIR="${PROJECT_BINARY_DIR}"
   CA_VIEW_BINARY="$<TARGET_FILE:ca-view>")
-add_dependencies(viewer_tests ca-view)
+add_dependencies(viewer_tests ca-view ca-eval)
+target_link_libraries(viewer_tests PRIVATE TinyGLTF::TinyGLTF)  # reads the exported glTF
 add_test(NAME viewer_tests.precompute_window_room
   COMMAND ca-precompute ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
           -o ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --preset draft --sky-level 3 --rays 64)
@@ -224,6 +226,24 @@ add_test(NAME ca_precompute.MissingSceneExitsWithMessage
   COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_BINARY_DIR}/no-such-scene.json -o ${PROJECT_BINARY_DIR}/never.h5; echo exit=$? ; test ! -e ${PROJECT_BINARY_DIR}/never.h5 && echo no-output")
 set_tests_properties(ca_precompute.MissingSceneExitsWithMessage PROPERTIES PASS_REGULAR_EXPRESSION
   "no-such-scene\\.json.*exit=1.*no-output")
+# glTF models as geometry (common/scene/gltf_reader.h): a good one loads, bad ones end with
+# the file and what is wrong, exit 1 (tests/common/gltf/).
+add_test(NAME ca_precompute.GltfGeometryLoads
+  COMMAND ca-precompute ${CMAKE_CURRENT_SOURCE_DIR}/common/gltf/triangle.json --dry-run)
+set_tests_properties(ca_precompute.GltfGeometryLoads PROPERTIES PASS_REGULAR_EXPRESSION
+  "patches +[0-9]+ +\\(area 0\\.5 m")
+foreach(bad broken lines past-end no-buffer)
+  add_test(NAME ca_precompute.BadGltf-${bad}
+    COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${CMAKE_CURRENT_SOURCE_DIR}/common/gltf/${bad}.json --dry-run; echo exit=$?")
+endforeach()
+set_tests_properties(ca_precompute.BadGltf-broken PROPERTIES PASS_REGULAR_EXPRESSION
+  "broken\\.gltf: cannot read the glTF file: .*line 3, column 12.*exit=1")
+set_tests_properties(ca_precompute.BadGltf-lines PROPERTIES PASS_REGULAR_EXPRESSION
+  "lines\\.gltf: mesh \"floor\" \\(0\\), primitive 0: mode 1 \\(LINES\\) has no area.*exit=1")
+set_tests_properties(ca_precompute.BadGltf-past-end PROPERTIES PASS_REGULAR_EXPRESSION
+  "past-end\\.gltf: mesh \"floor\" \\(0\\), primitive 0: POSITION accessor 0 reaches byte 72 of buffer view 0, which has 36.*exit=1")
+set_tests_properties(ca_precompute.BadGltf-no-buffer PROPERTIES PASS_REGULAR_EXPRESSION
+  "no-buffer\\.gltf: cannot read the glTF file: .*missing\\.bin.*exit=1")
 # ca-pathtrace's command line (docs/pathtrace.md): its CSV and images, and exit 1 for bad input.
 set(ca_pt_dir ${PROJECT_BINARY_DIR}/test-output/pathtrace-cli)
 add_test(NAME ca_pathtrace.WritesSensorCsvAndImages
@@ -259,6 +279,11 @@ set_tests_properties(grids.precompute_window_room PROPERTIES FIXTURES_SETUP grid
 add_test(NAME grids.WindowRoom COMMAND common_tests --gtest_also_run_disabled_tests
   --gtest_filter=GridWindowRoom.*)
 set_tests_properties(grids.WindowRoom PROPERTIES FIXTURES_REQUIRED grid_model)
+# The grids in the viewer and on the colour card (viewer/grid_overlay.h).
+add_test(NAME grids.ViewerPlaneAndCard COMMAND viewer_tests --gtest_also_run_disabled_tests
+  --gtest_filter=GridPlane.*)
+set_tests_properties(grids.ViewerPlaneAndCard PROPERTIES FIXTURES_REQUIRED grid_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless")
 add_test(NAME ca_eval.GridsCsv
   COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --sky 1 --no-sun --grids ${PROJECT_BINARY_DIR}/grid-test.csv --grid-target 500 && cat ${PROJECT_BINARY_DIR}/grid-test.csv")
 set_tests_properties(ca_eval.GridsCsv PROPERTIES FIXTURES_REQUIRED grid_model

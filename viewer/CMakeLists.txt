@@ -30,6 +30,8 @@ add_library(ca_viewer STATIC
   display_source.cpp
   display_model.cpp
   cpu_display.cpp
+  gltf_export.cpp
+  grid_overlay.cpp
 )
 target_include_directories(ca_viewer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ca_viewer
@@ -37,6 +39,8 @@ target_link_libraries(ca_viewer
   PRIVATE ca_warnings PkgConfig::STB PkgConfig::IMGUI glfw)
 # Colour cards: PDF and PNG pages through cairo; CLI11 for their flags.
 target_link_libraries(ca_viewer PRIVATE PkgConfig::CAIRO CLI11::CLI11)
+# glTF out (viewer/gltf_export.h).
+target_link_libraries(ca_viewer PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 # Projector calibration: solvePnP, calibrateCamera, projectPoints.
 target_link_libraries(ca_viewer PRIVATE opencv_core opencv_calib3d)
 

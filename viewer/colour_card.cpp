@@ -178,6 +178,42 @@ constexpr double kColumnGap = 18;
 constexpr double kNoteLine = 10.5;
 constexpr double kGap = 10;
 
+}  // namespace
+
+std::vector<std::string> card_grid_lines(const ColourCardData& data) {
+  std::vector<std::string> lines;
+  if (data.grids.empty()) return lines;
+  lines.push_back(
+      "Calculation grids (the points' illuminance; U0 = Emin/Emean; DF under the CIE "
+      "overcast sky only):");
+  for (const GridStats& g : data.grids) {
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "  %s (%d x %d points): E mean %.4g lx (min %.4g, max %.4g), U0 %.3f",
+                  g.name.c_str(), g.columns, g.rows, g.mean_lx, g.min_lx, g.max_lx, g.uniformity);
+    lines.push_back(buf);
+    std::snprintf(buf, sizeof buf, "    %.1f %% of the plane (%.1f %% of the points) at >= %.4g lx",
+                  100 * g.area_at_target, 100 * g.points_at_target, g.target_lx);
+    std::string line = buf;
+    if (g.df_mean_pct) {
+      std::snprintf(buf, sizeof buf, ", DF mean %.4g %% median %.4g %%", *g.df_mean_pct,
+                    *g.df_median_pct);
+      line += buf;
+    }
+    lines.push_back(line);
+  }
+  return lines;
+}
+
+std::vector<GridStats> card_grids(const Model& model, const Daylight& daylight,
+                                  const LightState& light, const Evaluation& evaluation,
+                                  const SensorEvaluator& evaluate_sensors, double target_lx) {
+  if (model_grids(model).empty()) return {};
+  return evaluate_grids(model, daylight, light, evaluation, evaluate_sensors, target_lx);
+}
+
+namespace {
+
 // The closing notes, one string per line (layout needs their count, drawing their text).
 std::vector<std::string> note_lines(const ColourCardData& data) {
   char ev[32];
@@ -203,6 +239,7 @@ std::vector<std::string> note_lines(const ColourCardData& data) {
     lines.push_back("sRGB. cd/m\u00b2 and lx: their mean");
   }
   lines.push_back("luminance and illuminance.");
+  for (const std::string& g : card_grid_lines(data)) lines.push_back(g);
   if (!data.glazing.empty()) {
     lines.push_back("Glazing (no surface colour):");
     for (const CardGlazing& g : data.glazing) {
@@ -673,9 +710,11 @@ struct Evaluated {
   Model tables;
   MaterialState materials;
   Daylight daylight;
+  LightState light;
   Evaluation eval;
   std::optional<Image> view;
   DisplayMapping display;
+  std::vector<GridStats> grids;
 };
 
 // Without a drawn view: the display model from the radiance of the patches (one sample each).
@@ -702,7 +741,14 @@ Evaluated evaluate_on_cpu(const ScreenshotRequest& shot,
   e.daylight = shot.eval.daylight(model);
   EvaluationOptions options;
   options.tail_closure = !shot.eval.no_tail;
-  e.eval = evaluate(model, e.materials, make_light_state(model, e.daylight, e.materials), options);
+  e.light = make_light_state(model, e.daylight, e.materials);
+  e.eval = evaluate(model, e.materials, e.light, options);
+  e.grids = card_grids(
+      model, e.daylight, e.light, e.eval,
+      [&](const LightState& l) {
+        return evaluate(model, e.materials, l, options).sensor_irradiance;
+      },
+      shot.grid_target_lx);
   e.display = display_of(shot, model, e.eval, room);
   e.tables = std::move(model);
   return e;
@@ -716,11 +762,20 @@ Evaluated evaluate_on_gpu(const ScreenshotRequest& shot,
   e.tables = headless.tables();
   e.materials = headless.materials();
   e.daylight = headless.daylight();
+  e.light = headless.light();
   e.eval = headless.evaluator().read_back();
   Renderer& renderer = headless.renderer();
   const Camera camera = make_camera(e.tables, shot.view, double(shot.width) / shot.height);
   RenderInfo info;
+  const SensorEvaluator sensors = gpu_sensor_evaluator(headless.evaluator(), e.light);
+  e.grids = card_grids(e.tables, e.daylight, e.light, e.eval, sensors, shot.grid_target_lx);
+  std::optional<GridOverlay> grids;
+  if (shot.grid_plane && !e.grids.empty()) {
+    grids = make_grid_overlay(e.tables, e.daylight, e.light, e.eval, sensors, shot.grid_target_lx);
+    renderer.set_grid_overlay(&*grids);
+  }
   e.view = renderer.render(camera, shot.width, shot.height, shot.render, &info);
+  renderer.set_grid_overlay(nullptr);
   if (!shot.png.empty()) write_png(*e.view, shot.png);
   e.display = shot.render.quantity == DisplayQuantity::Colour
                   ? info.display
@@ -746,6 +801,7 @@ ColourCardResult render_colour_card(const ScreenshotRequest& shot, const ColourC
   const Evaluated e = card.cpu ? evaluate_on_cpu(shot, room) : evaluate_on_gpu(shot, room, log);
   ColourCardData data = make_colour_card_data(e.tables, e.materials, e.eval,
                                               room ? &*room : nullptr, e.daylight, e.display);
+  data.grids = e.grids;
   if (!card.title.empty()) data.title = card.title;
   CardOutput out =
       write_colour_card(data, e.view ? &*e.view : nullptr, card.pdf, card.png, card.output);

@@ -31,6 +31,7 @@
 #include "common/colour/colour.h"
 #include "common/colour/icc.h"
 #include "common/evaluation/evaluator.h"
+#include "common/evaluation/grid_stats.h"
 #include "common/evaluation/model.h"
 #include "viewer/renderer.h"
 #include "viewer/screenshot_request.h"
@@ -81,7 +82,21 @@ struct ColourCardData {
   DisplayMapping display;               // display model of the lit swatches and the room view
   std::vector<CardMaterial> materials;  // in model order, only those in the selection
   std::vector<CardGlazing> glazing;
+  // The model's calculation grids (common/evaluation/grid_stats.h, what ca-eval --grids
+  // writes), listed in the notes; empty when the model has none.
+  std::vector<GridStats> grids;
 };
+
+// The numbers of every grid of the model for the card (evaluate_grids), or none when the model
+// has no grids.
+std::vector<GridStats> card_grids(const Model& model, const Daylight& daylight,
+                                  const LightState& light, const Evaluation& evaluation,
+                                  const SensorEvaluator& evaluate_sensors, double target_lx);
+
+// The card's lines about the grids (a heading, then one line per grid):
+// "  desk (10 x 8 points): E mean 412.3 lx (min 120.1, max 2210), U0 0.291, 61.2 % of the plane
+// (58.8 % of the points) at >= 300 lx, DF mean 4.102 % median 2.903 %".
+std::vector<std::string> card_grid_lines(const ColourCardData& data);
 
 // The scene's name for a title: "window-room/scene.json" from the model's scene file (its
 // folder and file name), or "untitled" when the model has none.
@@ -178,6 +193,8 @@ struct ColourCardRequest {
   std::string title;     // empty: scene_name()
   CardOutputOptions output;
   bool cpu = false;  // CPU evaluator and no room view: needs no OpenGL
+  // The grids' target (ScreenshotRequest::grid_target_lx) and their planes in the room view
+  // (ScreenshotRequest::grid_plane) come with the screenshot request.
 
   // --card-pdf, --card-png, --card-room, --card-title, --card-icc, --card-landscape,
   // --card-dpi, --card-cpu.

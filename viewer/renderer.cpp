@@ -332,6 +332,8 @@ struct Renderer::Impl {
   int target_width = 0, target_height = 0;
   std::unique_ptr<gl::Texture2D> hdr, ids, depth, ldr;
   std::unique_ptr<gl::Framebuffer> scene_fbo, display_fbo;
+  const GridOverlay* grid_overlay = nullptr;
+  std::unique_ptr<GridOverlayPass> grid_pass;  // made on first use
 
   void ensure_targets(int w, int h) {
     if (w == target_width && h == target_height && ldr) return;
@@ -348,6 +350,7 @@ struct Renderer::Impl {
     scene_fbo->check_complete();
     display_fbo = std::make_unique<gl::Framebuffer>();
     display_fbo->attach(GL_COLOR_ATTACHMENT0, *ldr);
+    display_fbo->attach(GL_DEPTH_ATTACHMENT, *depth);  // the grid planes' depth test
     display_fbo->check_complete();
     target_width = w;
     target_height = h;
@@ -669,6 +672,8 @@ Renderer::Renderer(const Model& tables, const DisplaySource& evaluator)
 
 Renderer::~Renderer() = default;
 
+void Renderer::set_grid_overlay(const GridOverlay* overlay) { impl_->grid_overlay = overlay; }
+
 void Renderer::set_layout(const std::vector<std::array<Vec3, 3>>* corners) {
   Impl& m = *impl_;
   m.use_layout = corners != nullptr;
@@ -827,7 +832,17 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   CA_GL(glProgramUniform1f(d.id(), d.uniform("log_hi"), static_cast<float>(out.display.log_hi)));
   CA_GL(glProgramUniform1f(d.id(), d.uniform("lo"), static_cast<float>(out.false_lo)));
   CA_GL(glProgramUniform1f(d.id(), d.uniform("hi"), static_cast<float>(out.false_hi)));
-  const bool legend = false_colour && settings.legend;
+  // The grid planes' scale: the view's in false colour of illuminance, else their own.
+  const GridOverlay* grids = m.grid_overlay;
+  if (grids) {
+    const bool same = settings.quantity == DisplayQuantity::FalseIlluminance;
+    out.grid_lo = same ? out.false_lo : grids->lo;
+    out.grid_hi = same ? out.false_hi : grids->hi;
+  }
+  const bool grid_legend = grids && settings.legend && !false_colour;
+  const bool legend = (false_colour && settings.legend) || grid_legend;
+  const double legend_lo = grid_legend ? out.grid_lo : out.false_lo;
+  const double legend_hi = grid_legend ? out.grid_hi : out.false_hi;
   const float bar_w = std::max(12.0f, 0.03f * float(width)), margin = 0.05f * float(height);
   const float x0 = float(width) - bar_w - 130, y0 = margin, y1 = float(height) - margin;
   const float rect[4] = {x0, y0, legend ? x0 + bar_w : x0 - 1, y1};
@@ -835,17 +850,36 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   d.use();
   CA_GL(glBindVertexArray(m.empty_vao.id()));
   CA_GL(glDrawArrays(GL_TRIANGLES, 0, 3));
+  if (grids) {
+    if (!m.grid_pass) m.grid_pass = std::make_unique<GridOverlayPass>();
+    m.grid_pass->draw(*grids, vp, m.origin, out.grid_lo, out.grid_hi);
+    if (legend) {  // the legend bar again, over any plane
+      d.use();
+      CA_GL(glBindVertexArray(m.empty_vao.id()));
+      CA_GL(glEnable(GL_SCISSOR_TEST));
+      CA_GL(glScissor(static_cast<GLint>(x0), static_cast<GLint>(y0),
+                      static_cast<GLsizei>(std::ceil(bar_w)),
+                      static_cast<GLsizei>(std::ceil(y1 - y0))));
+      CA_GL(glDrawArrays(GL_TRIANGLES, 0, 3));
+      CA_GL(glDisable(GL_SCISSOR_TEST));
+    }
+  }
   if (legend) {
-    const char* unit = settings.quantity == DisplayQuantity::FalseIlluminance ? "lx" : "cd/m2";
+    const char* unit =
+        grid_legend || settings.quantity == DisplayQuantity::FalseIlluminance ? "lx" : "cd/m2";
     std::vector<std::pair<glm::vec2, std::string>> labels;
-    const double decades = std::log10(out.false_hi / out.false_lo);
+    const double decades = std::log10(legend_hi / legend_lo);
     const int steps = std::max(1, static_cast<int>(std::round(decades)));
     for (int s = 0; s <= steps; ++s) {
       const double t = double(s) / steps;
-      const double v = out.false_lo * std::pow(out.false_hi / out.false_lo, t);
+      const double v = legend_lo * std::pow(legend_hi / legend_lo, t);
       const float y_up = y0 + float(t) * (y1 - y0);
       labels.push_back({{x0 + bar_w + 6, float(height) - y_up - 7}, label(v, unit)});
     }
+    if (grids && settings.quantity == DisplayQuantity::FalseLuminance)
+      labels.push_back({{8, 8},
+                        "grid planes: " + label(out.grid_lo, "lx") + " (blue) .. " +
+                            label(out.grid_hi, "lx") + " (red)"});
     m.draw_text(labels, width, height);
   }
 

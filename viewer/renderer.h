@@ -21,6 +21,7 @@
 #include "viewer/display_model.h"
 #include "viewer/gl.h"
 #include "viewer/gpu_evaluator.h"
+#include "viewer/grid_overlay.h"
 #include "viewer/tone_map.h"
 
 namespace ca {
@@ -51,6 +52,7 @@ struct RenderInfo {
   double ev = 0;           // the exposure used (colour; photographic auto EV with perceived)
   DisplayMapping display;  // the display model used (colour), from the pixels in view
   double false_lo = 0, false_hi = 0;     // the scale used (false colour)
+  double grid_lo = 0, grid_hi = 0;       // the grid planes' scale, lx (with a grid overlay)
   std::vector<std::uint32_t> patch_ids;  // per pixel, top row first; kNoPatch where none
   static constexpr std::uint32_t kNoPatch = 0xffffffffu;
 };
@@ -85,6 +87,11 @@ class Renderer {
   // Draws each patch at the given corners (3 per patch, world frame; e.g. an unfolded room)
   // instead of the model's geometry; nullptr returns to the model.
   void set_layout(const std::vector<std::array<Vec3, 3>>* corners);
+
+  // Draws the grids' false-colour planes over the view (viewer/grid_overlay.h; the legend in lx
+  // in colour mode, the view's scale in false colour of illuminance); nullptr: none. The
+  // overlay must outlive its use.
+  void set_grid_overlay(const GridOverlay* overlay);
 
  private:
   struct Impl;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <ostream>
 
 #include "common/base/error.h"
@@ -37,11 +38,21 @@ void render_screenshot(const ScreenshotRequest& request, std::ostream* log) {
   const Camera camera = make_camera(tables, request.view, double(request.width) / request.height);
   RenderInfo info;
   Renderer& renderer = headless.renderer();
+  std::optional<GridOverlay> grids;
+  if (request.grid_plane) {
+    grids = make_grid_overlay(
+        tables, headless.daylight(), headless.light(), headless.evaluator().read_back(),
+        gpu_sensor_evaluator(headless.evaluator(), headless.light()), request.grid_target_lx);
+    renderer.set_grid_overlay(&*grids);
+  }
   const Image image = renderer.render(camera, request.width, request.height, request.render, &info);
   if (!request.hdr.empty())
     write_hdr_image({request.width, request.height, renderer.read_radiance()}, request.hdr,
                     "--hdr");
+  renderer.set_grid_overlay(nullptr);
   if (!request.png.empty()) write_png(image, request.png);
+  if (log && grids)
+    for (const GridStats& g : grids->stats) *log << "ca-view: " << describe(g) << "\n";
   if (log) {
     const double ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

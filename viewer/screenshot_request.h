@@ -18,6 +18,8 @@ struct ScreenshotRequest {
   std::string png;
   std::string hdr;  // optional: the view's linear radiance (cd/m² per channel), .hdr or .exr
   int width = 1280, height = 800;
+  bool grid_plane = false;      // draw the grids' false-colour planes (viewer/grid_overlay.h)
+  double grid_target_lx = 300;  // the grids' target illuminance (their numbers, the card)
   ViewRequest view;
   RenderSettings render;
   EvalRequest eval;

@@ -114,6 +114,8 @@ const Usage kCommands[] = {
      "perspective|elevation-north|elevation-east|elevation-south|elevation-west|plan"},
     {"unfold", 0, 1, "[ROOM NUMBER]"},
     {"rooms", 0, 0, ""},
+    {"grids", 0, 1, "[on|off] (the grids' false-colour planes; prints their numbers)"},
+    {"grid-target", 1, 1, "LX"},
     {"camera", 2, 2, "EYE_X,Y,Z TARGET_X,Y,Z"},
     {"orbit", 2, 2, "YAW PITCH (degrees)"},
     {"look", 2, 2, "YAW PITCH (degrees)"},
@@ -316,6 +318,15 @@ void ScriptRunner::run_line(const std::string& line, const FileLoc& loc) {
     } else if (cmd == "rooms") {
       for (const Room& r : s.rooms())
         out_ << r.name << ": " << r.patches.size() << " patches, height " << r.height << " m\n";
+    } else if (cmd == "grids") {
+      if (!s.has_grids()) throw InputError(loc, "grids: the model has no grids");
+      if (w.size() == 2) {
+        if (w[1] != "on" && w[1] != "off") throw InputError(loc, "grids: on or off");
+        s.set_grid_planes(w[1] == "on");
+      }
+      for (const GridStats& g : s.grid_stats()) out_ << describe(g) << "\n";
+    } else if (cmd == "grid-target") {
+      s.set_grid_target(number(w[1], loc, "grid-target"));
     } else if (cmd == "camera") {
       s.set_view(ViewKind::Perspective);
       s.view().camera.eye = point(w[1], loc, "camera eye");

@@ -96,6 +96,7 @@ ViewerSession::ViewerSession(const std::string& file, const EvalRequest& initial
     gpu_model_ = std::make_unique<GpuModel>(*file_);
   }
   dome_ = std::make_unique<SkyDome>(t.equations.sky_leaf_level);
+  has_grids_ = !model_grids(t).empty();
   options_.tail_closure = !initial.no_tail;
   main_ = std::make_unique<Side>(t, gpu_model_.get(), cpu_model_.get(), options_);
   set_view(ViewKind::Perspective);
@@ -405,7 +406,39 @@ void ViewerSession::draw_side(Side& side, int width, int height) {
   } else {
     side.renderer->set_layout(nullptr);
   }
+  const bool grids = &side == main_.get() && grid_planes_ && has_grids_ && !view_.unfolded;
+  side.renderer->set_grid_overlay(grids ? &current_grid_overlay() : nullptr);
   side.renderer->draw(camera(double(width) / height), width, height, view_.render, &info_);
+}
+
+void ViewerSession::set_grid_target(double lx) {
+  if (!(lx > 0)) throw InputError("grid target: must be a positive illuminance in lx");
+  grid_target_lx_ = lx;
+  grid_key_.reset();
+}
+
+// Made again when the design changed or the progressive solve moved on since the last one.
+const GridOverlay& ViewerSession::current_grid_overlay() {
+  const std::pair<std::uint64_t, bool> key{version_, converged()};
+  if (!grid_overlay_ || grid_key_ != key || !key.second) {
+    const Evaluation e = main_->cpu ? main_->cpu->evaluation() : main_->gpu->read_back();
+    const Daylight daylight = design_.light.daylight();
+    const LightState light = make_light_state(tables(), *dome_, daylight, design_.materials);
+    const SensorEvaluator sensors = main_->cpu ? SensorEvaluator([&](const LightState& l) {
+      return ca::evaluate(*cpu_model_, design_.materials, l, options_).sensor_irradiance;
+    })
+                                               : gpu_sensor_evaluator(*main_->gpu, light);
+    grid_overlay_ = make_grid_overlay(tables(), daylight, light, e, sensors, grid_target_lx_);
+    grid_key_ = key;
+  }
+  return *grid_overlay_;
+}
+
+const std::vector<GridStats>& ViewerSession::grid_stats() {
+  static const std::vector<GridStats> none;
+  if (!has_grids_ || !loaded()) return none;
+  update();
+  return current_grid_overlay().stats;
 }
 
 void ViewerSession::draw(int width, int height) {
@@ -478,6 +511,7 @@ CardOutput ViewerSession::colour_card(const std::string& pdf, const std::string&
       make_colour_card_data(tables(), design_.materials, evaluation(), room ? &patches : nullptr,
                             design_.light.daylight(), info_.display);
   if (room) data.room = rooms()[*room].name;
+  if (has_grids_) data.grids = current_grid_overlay().stats;
   return write_colour_card(data, &view, pdf, png, options);
 }
 

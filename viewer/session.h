@@ -125,6 +125,17 @@ class ViewerSession {
   std::optional<std::uint32_t> selected;  // material
   const RenderInfo& render_info() const { return info_; }
 
+  // ---- Calculation grids (viewer/grid_overlay.h) ----
+  bool has_grids() const { return has_grids_; }
+  // Draws the grids' false-colour planes in the view (and on the colour card's view).
+  void set_grid_planes(bool on) { grid_planes_ = on; }
+  bool grid_planes() const { return grid_planes_; }
+  void set_grid_target(double lx);  // InputError unless > 0
+  double grid_target() const { return grid_target_lx_; }
+  // The grids' numbers (common/evaluation/grid_stats.h) of the design as drawn last; empty
+  // without grids.
+  const std::vector<GridStats>& grid_stats();
+
   // ---- Outputs ----
   // The current design's results (GPU, read back).
   Evaluation evaluation();
@@ -168,6 +179,11 @@ class ViewerSession {
   std::size_t unfolded_room_ = ~std::size_t{0};
   int width_ = 0, height_ = 0, left_width_ = 0;
   RenderInfo info_;
+  bool has_grids_ = false, grid_planes_ = false;
+  double grid_target_lx_ = 300;
+  std::optional<GridOverlay> grid_overlay_;
+  std::optional<std::pair<std::uint64_t, bool>> grid_key_;  // (version, converged) of the overlay
+  const GridOverlay& current_grid_overlay();
   double last_update_ms_ = 0;
   bool progressive_ = false;
 };

@@ -388,6 +388,10 @@ class App : public ScriptHost {
         variants_tab();
         ImGui::EndTabItem();
       }
+      if (session_->has_grids() && ImGui::BeginTabItem("Grids")) {
+        grids_tab();
+        ImGui::EndTabItem();
+      }
       ImGui::EndTabBar();
     }
     ImGui::End();
@@ -671,6 +675,31 @@ class App : public ScriptHost {
       if (ImGui::SliderFloat("EV (ISO 100)", &ev, -4, 18, "%.1f")) r.exposure.ev = ev;
     } else {
       ImGui::TextDisabled("EV %.2f", session_->render_info().ev);
+    }
+  }
+
+  // The calculation grids: their false-colour planes in the view and their numbers
+  // (common/evaluation/grid_stats.h, as ca-eval --grids writes them).
+  void grids_tab() {
+    bool planes = session_->grid_planes();
+    if (ImGui::Checkbox("false-colour planes in the view (lx)", &planes))
+      session_->set_grid_planes(planes);
+    double target = session_->grid_target();
+    if (ImGui::InputDouble("target lx", &target, 50, 100, "%.0f") && target > 0)
+      session_->set_grid_target(target);
+    if (planes)
+      ImGui::TextDisabled("scale %.3g .. %.3g lx (legend)", session_->render_info().grid_lo,
+                          session_->render_info().grid_hi);
+    for (const GridStats& g : session_->grid_stats()) {
+      ImGui::Separator();
+      ImGui::Text("%s (%d x %d points)", g.name.c_str(), g.columns, g.rows);
+      ImGui::Text("E mean %.0f lx, min %.0f, max %.0f", g.mean_lx, g.min_lx, g.max_lx);
+      ImGui::Text("U0 %.3f; %.1f %% of the plane at >= %.0f lx", g.uniformity,
+                  100 * g.area_at_target, g.target_lx);
+      if (g.df_mean_pct)
+        ImGui::Text("DF mean %.2f %%, median %.2f %%", *g.df_mean_pct, *g.df_median_pct);
+      else
+        ImGui::TextDisabled("DF: under the CIE overcast sky without the sun only");
     }
   }
 

@@ -153,6 +153,14 @@ std::vector<double> sensor_daylight_factors(const Model& model, const MaterialSt
                                             const Daylight& daylight, const LightState& light,
                                             const Evaluation& evaluation,
                                             const EvaluationOptions& options) {
+  return sensor_daylight_factors(model, daylight, light, evaluation, [&](const LightState& l) {
+    return evaluate(model, materials, l, options).sensor_irradiance;
+  });
+}
+
+std::vector<double> sensor_daylight_factors(const Model& model, const Daylight& daylight,
+                                            const LightState& light, const Evaluation& evaluation,
+                                            const SensorEvaluator& evaluate_sensors) {
   if (daylight.sky_type != 1 || light.sun_normal_lx > 0 || !(light.diffuse_horizontal_lx > 0))
     return {};
   // The same light with emitters and point lights off; evaluated again only if they shine.
@@ -165,8 +173,7 @@ std::vector<double> sensor_daylight_factors(const Model& model, const MaterialSt
     sky_only.light_values[k] = Rgb{};
   }
   const std::vector<Rgb> irradiance =
-      changed ? evaluate(model, materials, sky_only, options).sensor_irradiance
-              : evaluation.sensor_irradiance;
+      changed ? evaluate_sensors(sky_only) : evaluation.sensor_irradiance;
   std::vector<double> df;
   df.reserve(irradiance.size());
   for (const Rgb& e : irradiance) df.push_back(100 * e.luminance() / light.diffuse_horizontal_lx);
@@ -177,6 +184,15 @@ std::vector<GridStats> evaluate_grids(const Model& model, const MaterialState& m
                                       const Daylight& daylight, const LightState& light,
                                       const Evaluation& evaluation,
                                       const EvaluationOptions& options, double target_lx) {
+  return evaluate_grids(
+      model, daylight, light, evaluation,
+      [&](const LightState& l) { return evaluate(model, materials, l, options).sensor_irradiance; },
+      target_lx);
+}
+
+std::vector<GridStats> evaluate_grids(const Model& model, const Daylight& daylight,
+                                      const LightState& light, const Evaluation& evaluation,
+                                      const SensorEvaluator& evaluate_sensors, double target_lx) {
   const std::vector<ModelGrid> grids = model_grids(model);
   if (grids.empty()) {
     throw InputError(model.scene_file +
@@ -186,7 +202,7 @@ std::vector<GridStats> evaluate_grids(const Model& model, const MaterialState& m
   e.reserve(evaluation.sensor_irradiance.size());
   for (const Rgb& h : evaluation.sensor_irradiance) e.push_back(h.luminance());
   const std::vector<double> df =
-      sensor_daylight_factors(model, materials, daylight, light, evaluation, options);
+      sensor_daylight_factors(model, daylight, light, evaluation, evaluate_sensors);
   std::vector<GridStats> stats;
   for (const ModelGrid& g : grids) stats.push_back(grid_stats(g, e, target_lx, df));
   return stats;

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,12 +57,26 @@ std::vector<double> sensor_daylight_factors(const Model& model, const MaterialSt
                                             const Evaluation& evaluation,
                                             const EvaluationOptions& options);
 
+// The sensors' irradiance under a light, from whichever evaluator holds the model (the CPU's
+// evaluate(), or the viewer's GPU evaluator whose model has no equations on the CPU).
+using SensorEvaluator = std::function<std::vector<Rgb>(const LightState& light)>;
+
+// The same, with the sky-only light evaluated by `evaluate_sensors` when emitters or point
+// lights shine (`model` then needs only its tables: the lights' kinds).
+std::vector<double> sensor_daylight_factors(const Model& model, const Daylight& daylight,
+                                            const LightState& light, const Evaluation& evaluation,
+                                            const SensorEvaluator& evaluate_sensors);
+
 // The numbers of every grid of the model for one evaluation (what ca-eval --grids writes).
 // Throws InputError when the model has no grids.
 std::vector<GridStats> evaluate_grids(const Model& model, const MaterialState& materials,
                                       const Daylight& daylight, const LightState& light,
                                       const Evaluation& evaluation,
                                       const EvaluationOptions& options, double target_lx);
+// The same with the daylight factor's sky-only evaluation by `evaluate_sensors`.
+std::vector<GridStats> evaluate_grids(const Model& model, const Daylight& daylight,
+                                      const LightState& light, const Evaluation& evaluation,
+                                      const SensorEvaluator& evaluate_sensors, double target_lx);
 
 // "grid desk: E mean 412 lx (min 120, max 2210), U0 0.29, 61 % of the plane at >= 300 lx,
 // DF mean 4.1 % median 2.9 %"

@@ -848,7 +848,8 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
   scene.geometry_file = read_geometry_path(root, scene_file);
   read_frame(root, &scene);
   if (is_gltf_path(scene.geometry_file) && scene.up != "y")
-    root.required("up").fail("a glTF model is +Y up (glTF 2.0); leave \"up\" out or give \"y\"");
+    root.required("up").fail(root.required("up").label() +
+                             " must be \"y\" for a glTF model (glTF 2.0 is +Y up); leave it out");
   const ModelFrame frame = frame_of(scene);
   read_site(root, &scene);
   read_ground(root, &scene);

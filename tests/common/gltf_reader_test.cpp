@@ -210,7 +210,7 @@ TEST_F(GltfReader, MissingBufferIsAnError) {
 TEST_F(GltfReader, UpZIsRefused) {
   const std::string e = error(GltfFile(), ",\n\"up\": \"z\"");
   EXPECT_NE(e.find("scene.json:3: "), std::string::npos) << e;
-  EXPECT_NE(e.find("a glTF model is +Y up"), std::string::npos) << e;
+  EXPECT_NE(e.find("\"up\" must be \"y\" for a glTF model"), std::string::npos) << e;
 }
 
 }  // namespace

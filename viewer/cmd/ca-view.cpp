@@ -9,6 +9,7 @@
 #include "common/base/tool_main.h"
 #include "viewer/colour_card.h"
 #include "viewer/gl.h"
+#include "viewer/gltf_export.h"
 #include "viewer/headless.h"
 #include "viewer/projector.h"
 #include "viewer/screenshot.h"
@@ -69,6 +70,16 @@ int main(int argc, char** argv) {
   request.eval.add_flags(app);
   ca::ColourCardRequest card;
   card.add_flags(app);
+  app.add_flag("--grid-plane", request.grid_plane,
+               "draw the scene's calculation grids as false-colour planes (legend in lx) and "
+               "print their numbers");
+  app.add_option("--grid-target", request.grid_target_lx,
+                 "the grids' target illuminance, lx (their share of the plane at or above it)")
+      ->capture_default_str();
+  std::string gltf;
+  app.add_option("--export-gltf", gltf,
+                 "with --headless: the model in the view's colours as glTF 2.0 (.glb, or .gltf "
+                 "with a .bin beside it; docs/viewer.md)");
   ca::ProjectorRequest projector;
   std::string projector_scale = "fit";
   int projector_monitor = -1;
@@ -156,6 +167,10 @@ int main(int argc, char** argv) {
         ca::render_projector_image(projector, &std::cerr);
         return ca::kExitOk;
       }
+      if (!gltf.empty()) {
+        ca::export_gltf(request, gltf, &std::cerr);
+        return ca::kExitOk;
+      }
       if (!card.pdf.empty() || !card.png.empty()) {
         ca::render_colour_card(request, card, &std::cerr);
         return ca::kExitOk;
@@ -163,7 +178,7 @@ int main(int argc, char** argv) {
       if (request.png.empty() && request.hdr.empty())
         throw ca::InputError(
             "--headless needs --screenshot out.png, --hdr out.hdr, --script FILE, "
-            "--card-pdf/--card-png or --projector");
+            "--card-pdf/--card-png, --export-gltf or --projector");
       ca::render_screenshot(request, &std::cerr);
       return ca::kExitOk;
     } catch (const ca::gl::GlError& e) {
