@@ -181,6 +181,16 @@ add_test(NAME ca_view.HeadlessColourCard
   COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --card-pdf ${PROJECT_BINARY_DIR}/test-output/card.pdf --size 320x200 && head -c 5 ${PROJECT_BINARY_DIR}/test-output/card.pdf")
 set_tests_properties(ca_view.HeadlessColourCard PROPERTIES FIXTURES_REQUIRED viewer_model
   ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "%PDF-")
+# glTF out (docs/viewer.md "glTF export"): the file is written; a wrong extension fails first.
+add_test(NAME ca_view.ExportGltf
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && rm -f ${PROJECT_BINARY_DIR}/test-output/cli.glb && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --size 80x50 --export-gltf ${PROJECT_BINARY_DIR}/test-output/cli.glb && head -c 4 ${PROJECT_BINARY_DIR}/test-output/cli.glb")
+set_tests_properties(ca_view.ExportGltf PROPERTIES FIXTURES_REQUIRED viewer_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "glTF of [0-9]+ patches in 6 nodes \\(one per material\\).*glTF")
+add_test(NAME ca_view.ExportGltfWithUnknownExtensionFailsCleanly
+  COMMAND sh -c "rm -f ${PROJECT_BINARY_DIR}/never.obj; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --export-gltf ${PROJECT_BINARY_DIR}/never.obj; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/never.obj && echo no-output")
+set_tests_properties(ca_view.ExportGltfWithUnknownExtensionFailsCleanly PROPERTIES
+  FIXTURES_REQUIRED viewer_model PASS_REGULAR_EXPRESSION "must end in \\.glb.*exit=1.*no-output")
 add_test(NAME ca_view.BadScriptLineNamesFileAndLine
   COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && printf 'size 64x64\\nmaterial nosuch #ffffff\\n' > ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; echo exit=$?")
 set_tests_properties(ca_view.BadScriptLineNamesFileAndLine PROPERTIES FIXTURES_REQUIRED viewer_model
@@ -279,6 +289,17 @@ set_tests_properties(grids.precompute_window_room PROPERTIES FIXTURES_SETUP grid
 add_test(NAME grids.WindowRoom COMMAND common_tests --gtest_also_run_disabled_tests
   --gtest_filter=GridWindowRoom.*)
 set_tests_properties(grids.WindowRoom PROPERTIES FIXTURES_REQUIRED grid_model)
+# The grid planes from the command line and a script: the numbers printed as ca-eval prints them.
+add_test(NAME ca_view.GridPlaneScreenshotPrintsTheNumbers
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --headless --size 80x50 --sky 1 --no-sun --grid-plane --grid-target 500 --screenshot ${PROJECT_BINARY_DIR}/test-output/grid-plane.png")
+set_tests_properties(ca_view.GridPlaneScreenshotPrintsTheNumbers PROPERTIES FIXTURES_REQUIRED grid_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "ca-view: grid plane: E mean [0-9.]+ lx \\(min [0-9.]+, max [0-9.]+\\), U0 0\\.[0-9]+, [0-9.]+ % of the plane at >= 500 lx, DF mean [0-9.]+ % median")
+add_test(NAME ca_view.ScriptGridsPrintsTheNumbers
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && printf 'size 64x40\\nsky 1\\nsun off\\ngrids on\\nscreenshot ${PROJECT_BINARY_DIR}/test-output/grid-script.png\\n' > ${PROJECT_BINARY_DIR}/test-output/grid-script.txt && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/grid-script.txt && test -s ${PROJECT_BINARY_DIR}/test-output/grid-script.png && echo drawn")
+set_tests_properties(ca_view.ScriptGridsPrintsTheNumbers PROPERTIES FIXTURES_REQUIRED grid_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "grid plane: E mean [0-9.]+ lx .*DF mean [0-9.]+ % median.*drawn")
 # The grids in the viewer and on the colour card (viewer/grid_overlay.h).
 add_test(NAME grids.ViewerPlaneAndCard COMMAND viewer_tests --gtest_also_run_disabled_tests
   --gtest_filter=GridPlane.*)
