@@ -417,10 +417,11 @@ void ViewerSession::set_grid_target(double lx) {
   grid_key_.reset();
 }
 
-// Made again when the design changed or the progressive solve moved on since the last one.
+// Made again when the design changed and once more when the progressive solve has converged
+// (not every frame of it: the daylight factor may take a whole evaluation).
 const GridOverlay& ViewerSession::current_grid_overlay() {
   const std::pair<std::uint64_t, bool> key{version_, converged()};
-  if (!grid_overlay_ || grid_key_ != key || !key.second) {
+  if (!grid_overlay_ || grid_key_ != key) {
     const Evaluation e = main_->cpu ? main_->cpu->evaluation() : main_->gpu->read_back();
     const Daylight daylight = design_.light.daylight();
     const LightState light = make_light_state(tables(), *dome_, daylight, design_.materials);
