@@ -130,6 +130,18 @@ TEST_F(GltfReader, NodeTransformsComposeDownTheTree) {
   EXPECT_NEAR(hi.y - lo.y, 0, 1e-12);
 }
 
+TEST_F(GltfReader, NodeTranslationKeepsMillimetresFarFromTheOrigin) {
+  GltfFile f;
+  f.doc["nodes"] = {{{"mesh", 0}, {"translation", {500000.123, 10, -5600000.456}}}};
+  const Scene s = load(f);
+  // glTF (x, y, z) is world (x, -z, y): the corner (1, 0, 1) at (500001.123, 5599999.456, 10).
+  bool found = false;
+  for (const Vec3& p : s.mesh.positions)
+    found = found || (std::abs(p.x - 500001.123) < 1e-6 && std::abs(p.y - 5599999.456) < 1e-6 &&
+                      std::abs(p.z - 10) < 1e-9);
+  EXPECT_TRUE(found);
+}
+
 TEST_F(GltfReader, MirroringTransformKeepsTheFrontFace) {
   GltfFile f;
   f.doc["nodes"] = {{{"mesh", 0}, {"scale", {-1, 1, 1}}}};
