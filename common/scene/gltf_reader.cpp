@@ -344,7 +344,17 @@ class GltfConverter {
     const std::uint32_t slot = static_cast<std::uint32_t>(out_.materials.size());
     slots_[m] = slot;
     if (m < 0) {
+      // As an MTL entry, so that the OBJ's "faces without usemtl" warning is not given.
+      MtlMaterial lib;
+      lib.name = kDefaultMaterialName;
+      lib.defined_at = FileLoc{out_.file};
+      lib.kd = Rgb::gray(0.5);
+      lib.kd_at = FileLoc{out_.file};
+      out_.library.push_back(lib);
       out_.materials.push_back(kDefaultMaterialName);
+      out_.warnings.push_back(out_.file + ": primitives without a material get material " +
+                              quote(kDefaultMaterialName) +
+                              ", grey 0.5; list it in scene.json \"materials\" to set its colour");
     } else {
       const tinygltf::Material& gm = g_.materials[std::size_t(m)];
       MtlMaterial lib;

@@ -173,6 +173,10 @@ TEST_F(GltfReader, PrimitiveWithoutMaterialIsDefaultGrey) {
   ASSERT_EQ(s.materials.size(), 1u);
   EXPECT_EQ(s.materials[0].name, "default");
   EXPECT_DOUBLE_EQ(s.materials[0].reflectance.g, 0.5);
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("primitives without a material get material \"default\", grey 0.5"),
+            std::string::npos)
+      << s.warnings[0];
 }
 
 TEST_F(GltfReader, BrokenJsonNamesFileAndLine) {
