@@ -200,6 +200,8 @@ class App : public ScriptHost {
         imgui_(window_.handle) {
     if (options.debug) gl::enable_debug_output();
     session_ = std::make_unique<ViewerSession>(options.file, options.eval, &log, options.evaluator);
+    session_->set_grid_planes(options.grid_planes && session_->has_grids());
+    session_->set_grid_target(options.grid_target_lx);
     session_->set_progressive(options.script.empty());  // a script's screenshots wait
     glfwSetWindowTitle(window_.handle, ("ca-view — " + options.file).c_str());
     if (!options.script.empty())

@@ -20,6 +20,8 @@ struct WindowOptions {
   int width = 1600, height = 900;
   bool debug = false;  // a debug GL context, messages into the checks
   EvaluatorChoice evaluator = EvaluatorChoice::Auto;
+  bool grid_planes = false;     // start with the grids' false-colour planes shown
+  double grid_target_lx = 300;  // the grids' target illuminance
   // The on-site projector output: a second, full-screen window on monitor
   // `projector_monitor` showing the compensated image of the current design
   // (docs/projector.md); none without a calibration.

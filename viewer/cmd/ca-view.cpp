@@ -107,6 +107,8 @@ int main(int argc, char** argv) {
   return ca::tool_main("ca-view", app, argc, argv, [&] {
     try {
       ca::parse_size(size, &request.width, &request.height);
+      if (!(request.grid_target_lx > 0))
+        throw ca::InputError("--grid-target: must be a positive illuminance in lx");
       request.render.display = ca::parse_display_mode(display);
       if (projector_scale != "fit") {
         try {
@@ -125,6 +127,8 @@ int main(int argc, char** argv) {
         window.height = request.height;
         window.debug = debug;
         window.evaluator = ca::parse_evaluator_choice(evaluator);
+        window.grid_planes = request.grid_plane;
+        window.grid_target_lx = request.grid_target_lx;
         window.projector_calibration = projector.calibration;
         window.projector_surface = projector.surface;
         window.projector_settings = projector.settings;
