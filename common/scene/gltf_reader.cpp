@@ -79,7 +79,7 @@ class AccessorView {
       fail("uses buffer view " + std::to_string(a.bufferView) + ", whose buffer " +
            std::to_string(view.buffer) + " does not exist");
     const std::size_t buffer_size = g.buffers[std::size_t(view.buffer)].data.size();
-    if (view.byteOffset + view.byteLength > buffer_size)
+    if (view.byteOffset > buffer_size || view.byteLength > buffer_size - view.byteOffset)
       fail("uses buffer view " + std::to_string(a.bufferView) + ", which reaches byte " +
            std::to_string(view.byteOffset + view.byteLength) + " of buffer " +
            std::to_string(view.buffer) + ", which has " + std::to_string(buffer_size));
@@ -91,6 +91,13 @@ class AccessorView {
     element_size_ = std::size_t(components_) * std::size_t(component_size);
     stride_ = view.byteStride != 0 ? view.byteStride : element_size_;
     count_ = a.count;
+    // Each element takes at least a byte: larger counts or offsets (which could overflow the
+    // sum below) reach past the view.
+    if (a.byteOffset > view.byteLength || count_ > view.byteLength ||
+        stride_ > view.byteLength + element_size_)
+      fail("reaches past buffer view " + std::to_string(a.bufferView) + ", which has " +
+           std::to_string(view.byteLength) + " bytes (" + std::to_string(count_) +
+           " elements, offset " + std::to_string(a.byteOffset) + ")");
     if (count_ > 0) {
       const std::size_t end = a.byteOffset + stride_ * (count_ - 1) + element_size_;
       if (end > view.byteLength)

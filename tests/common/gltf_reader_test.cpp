@@ -195,6 +195,12 @@ TEST_F(GltfReader, AccessorPastItsBufferViewIsAnError) {
   EXPECT_NE(e.find("m.gltf: "), std::string::npos) << e;
   EXPECT_NE(e.find("POSITION accessor 0"), std::string::npos) << e;
   EXPECT_NE(e.find("reaches byte 60 of buffer view 0, which has 48"), std::string::npos) << e;
+  // A count whose byte size would overflow is refused before any arithmetic on it.
+  f.doc["accessors"][0]["count"] = 1000000000000000000ull;
+  const std::string huge = error(f);
+  EXPECT_NE(huge.find("POSITION accessor 0 reaches past buffer view 0, which has 48 bytes"),
+            std::string::npos)
+      << huge;
 }
 
 TEST_F(GltfReader, IndexNamingNoVertexIsAnError) {
