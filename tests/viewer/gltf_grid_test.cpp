@@ -272,6 +272,58 @@ TEST(GridPlane, DISABLED_PointsShowTheirValuesLegendColour) {
   EXPECT_GE(checked, 20);
 }
 
+TEST(GridPlane, DISABLED_WallsInFrontHideThePlane) {
+  test::gl_context();
+  const int w = 160, h = 100;
+  HeadlessView headless(grid_model());
+  EvalRequest eval;
+  eval.sky = 1;
+  eval.no_sun = true;
+  headless.evaluate(eval);
+  const Model& model = headless.tables();
+  const GridOverlay overlay = make_grid_overlay(
+      model, headless.daylight(), headless.light(), headless.evaluator().read_back(),
+      gpu_sensor_evaluator(headless.evaluator(), headless.light()), 300);
+  // From outside, 4 m in front of the window (its panes' mean centre along their normal, the
+  // outside), looking at it: the plane shows through the glazing, never over the facade.
+  Vec3 centre(0), normal(0);
+  double area = 0;
+  for (std::size_t p = 0; p < model.patch_count(); ++p)
+    if (model.materials[model.patch_material[p]].kind == MaterialKind::Glazing) {
+      centre += model.patch_area[p] * model.patch_centroid[p];
+      normal += model.patch_area[p] * model.patch_normal[p];
+      area += model.patch_area[p];
+    }
+  ASSERT_GT(area, 0);
+  centre /= area;
+  normal = glm::normalize(normal);
+  ViewRequest view;
+  view.eye = centre + 4.0 * normal + Vec3(0, 0, 0.6);
+  view.target = centre - normal;
+  const Camera camera = make_camera(model, view, double(w) / h);
+  RenderSettings settings;
+  settings.legend = false;
+  Renderer& renderer = headless.renderer();
+  RenderInfo info;
+  const Image without = renderer.render(camera, w, h, settings, &info);
+  renderer.set_grid_overlay(&overlay);
+  const Image with = renderer.render(camera, w, h, settings, nullptr);
+  renderer.set_grid_overlay(nullptr);
+  int opaque_changed = 0, glazing_changed = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::uint32_t id = info.patch_ids[std::size_t(y) * w + x];
+      if (id == RenderInfo::kNoPatch) continue;
+      const bool changed = std::memcmp(with.pixel(x, y), without.pixel(x, y), 3) != 0;
+      if (model.materials[model.patch_material[id]].kind == MaterialKind::Glazing)
+        glazing_changed += changed ? 1 : 0;
+      else
+        opaque_changed += changed ? 1 : 0;
+    }
+  EXPECT_EQ(opaque_changed, 0);
+  EXPECT_GT(glazing_changed, 20);
+}
+
 // "a,b,,c" -> fields.
 std::vector<std::string> split_csv(const std::string& line) {
   std::vector<std::string> out;
