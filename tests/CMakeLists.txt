@@ -3,6 +3,7 @@ add_executable(common_tests
   common/error_test.cpp
   common/scene_test.cpp
   common/grids_test.cpp
+  common/gltf_reader_test.cpp
   common/photometry_test.cpp
   common/json_reader_test.cpp
   common/triangulate_test.cpp
@@ -155,6 +156,7 @@ add_executable(viewer_tests
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp
   viewer/window_view_test.cpp
+  viewer/gltf_grid_test.cpp
   viewer/projector_radiometry_cli_test.cpp  # last: its headless runs end the EGL contexts
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
@@ -162,7 +164,8 @@ target_link_libraries(viewer_tests PRIVATE PkgConfig::STB CLI11::CLI11)  # colou
 target_compile_definitions(viewer_tests PRIVATE
   CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CA_BINARY_DIR="${PROJECT_BINARY_DIR}"
   CA_VIEW_BINARY="$<TARGET_FILE:ca-view>")
-add_dependencies(viewer_tests ca-view)
+add_dependencies(viewer_tests ca-view ca-eval)
+target_link_libraries(viewer_tests PRIVATE TinyGLTF::TinyGLTF)  # reads the exported glTF
 add_test(NAME viewer_tests.precompute_window_room
   COMMAND ca-precompute ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
           -o ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --preset draft --sky-level 3 --rays 64)
@@ -180,6 +183,16 @@ add_test(NAME ca_view.HeadlessColourCard
   COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --card-pdf ${PROJECT_BINARY_DIR}/test-output/card.pdf --size 320x200 && head -c 5 ${PROJECT_BINARY_DIR}/test-output/card.pdf")
 set_tests_properties(ca_view.HeadlessColourCard PROPERTIES FIXTURES_REQUIRED viewer_model
   ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "%PDF-")
+# glTF out (docs/viewer.md "glTF export"): the file is written; a wrong extension fails first.
+add_test(NAME ca_view.ExportGltf
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && rm -f ${PROJECT_BINARY_DIR}/test-output/cli.glb && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --size 80x50 --export-gltf ${PROJECT_BINARY_DIR}/test-output/cli.glb && head -c 4 ${PROJECT_BINARY_DIR}/test-output/cli.glb")
+set_tests_properties(ca_view.ExportGltf PROPERTIES FIXTURES_REQUIRED viewer_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "glTF of [0-9]+ patches in 6 nodes \\(one per material\\).*glTF")
+add_test(NAME ca_view.ExportGltfWithUnknownExtensionFailsCleanly
+  COMMAND sh -c "rm -f ${PROJECT_BINARY_DIR}/never.obj; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --export-gltf ${PROJECT_BINARY_DIR}/never.obj; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/never.obj && echo no-output")
+set_tests_properties(ca_view.ExportGltfWithUnknownExtensionFailsCleanly PROPERTIES
+  FIXTURES_REQUIRED viewer_model PASS_REGULAR_EXPRESSION "must end in \\.glb.*exit=1.*no-output")
 add_test(NAME ca_view.BadScriptLineNamesFileAndLine
   COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && printf 'size 64x64\\nmaterial nosuch #ffffff\\n' > ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; echo exit=$?")
 set_tests_properties(ca_view.BadScriptLineNamesFileAndLine PROPERTIES FIXTURES_REQUIRED viewer_model
@@ -225,6 +238,24 @@ add_test(NAME ca_precompute.MissingSceneExitsWithMessage
   COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${PROJECT_BINARY_DIR}/no-such-scene.json -o ${PROJECT_BINARY_DIR}/never.h5; echo exit=$? ; test ! -e ${PROJECT_BINARY_DIR}/never.h5 && echo no-output")
 set_tests_properties(ca_precompute.MissingSceneExitsWithMessage PROPERTIES PASS_REGULAR_EXPRESSION
   "no-such-scene\\.json.*exit=1.*no-output")
+# glTF models as geometry (common/scene/gltf_reader.h): a good one loads, bad ones end with
+# the file and what is wrong, exit 1 (tests/common/gltf/).
+add_test(NAME ca_precompute.GltfGeometryLoads
+  COMMAND ca-precompute ${CMAKE_CURRENT_SOURCE_DIR}/common/gltf/triangle.json --dry-run)
+set_tests_properties(ca_precompute.GltfGeometryLoads PROPERTIES PASS_REGULAR_EXPRESSION
+  "patches +[0-9]+ +\\(area 0\\.5 m")
+foreach(bad broken lines past-end no-buffer)
+  add_test(NAME ca_precompute.BadGltf-${bad}
+    COMMAND sh -c "$<TARGET_FILE:ca-precompute> ${CMAKE_CURRENT_SOURCE_DIR}/common/gltf/${bad}.json --dry-run; echo exit=$?")
+endforeach()
+set_tests_properties(ca_precompute.BadGltf-broken PROPERTIES PASS_REGULAR_EXPRESSION
+  "broken\\.gltf: cannot read the glTF file: .*line 3, column 12.*exit=1")
+set_tests_properties(ca_precompute.BadGltf-lines PROPERTIES PASS_REGULAR_EXPRESSION
+  "lines\\.gltf: mesh \"floor\" \\(0\\), primitive 0: mode 1 \\(LINES\\) has no area.*exit=1")
+set_tests_properties(ca_precompute.BadGltf-past-end PROPERTIES PASS_REGULAR_EXPRESSION
+  "past-end\\.gltf: mesh \"floor\" \\(0\\), primitive 0: POSITION accessor 0 reaches byte 72 of buffer view 0, which has 36.*exit=1")
+set_tests_properties(ca_precompute.BadGltf-no-buffer PROPERTIES PASS_REGULAR_EXPRESSION
+  "no-buffer\\.gltf: cannot read the glTF file: .*missing\\.bin.*exit=1")
 # ca-pathtrace's command line (docs/pathtrace.md): its CSV and images, and exit 1 for bad input.
 set(ca_pt_dir ${PROJECT_BINARY_DIR}/test-output/pathtrace-cli)
 add_test(NAME ca_pathtrace.WritesSensorCsvAndImages
@@ -260,6 +291,22 @@ set_tests_properties(grids.precompute_window_room PROPERTIES FIXTURES_SETUP grid
 add_test(NAME grids.WindowRoom COMMAND common_tests --gtest_also_run_disabled_tests
   --gtest_filter=GridWindowRoom.*)
 set_tests_properties(grids.WindowRoom PROPERTIES FIXTURES_REQUIRED grid_model)
+# The grid planes from the command line and a script: the numbers printed as ca-eval prints them.
+add_test(NAME ca_view.GridPlaneScreenshotPrintsTheNumbers
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --headless --size 80x50 --sky 1 --no-sun --grid-plane --grid-target 500 --screenshot ${PROJECT_BINARY_DIR}/test-output/grid-plane.png")
+set_tests_properties(ca_view.GridPlaneScreenshotPrintsTheNumbers PROPERTIES FIXTURES_REQUIRED grid_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "ca-view: grid plane: E mean [0-9.]+ lx \\(min [0-9.]+, max [0-9.]+\\), U0 0\\.[0-9]+, [0-9.]+ % of the plane at >= 500 lx, DF mean [0-9.]+ % median")
+add_test(NAME ca_view.ScriptGridsPrintsTheNumbers
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && printf 'size 64x40\\nsky 1\\nsun off\\ngrids on\\nscreenshot ${PROJECT_BINARY_DIR}/test-output/grid-script.png\\n' > ${PROJECT_BINARY_DIR}/test-output/grid-script.txt && $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/grid-script.txt && test -s ${PROJECT_BINARY_DIR}/test-output/grid-script.png && echo drawn")
+set_tests_properties(ca_view.ScriptGridsPrintsTheNumbers PROPERTIES FIXTURES_REQUIRED grid_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION
+  "grid plane: E mean [0-9.]+ lx .*DF mean [0-9.]+ % median.*drawn")
+# The grids in the viewer and on the colour card (viewer/grid_overlay.h).
+add_test(NAME grids.ViewerPlaneAndCard COMMAND viewer_tests --gtest_also_run_disabled_tests
+  --gtest_filter=GridPlane.*)
+set_tests_properties(grids.ViewerPlaneAndCard PROPERTIES FIXTURES_REQUIRED grid_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless")
 add_test(NAME ca_eval.GridsCsv
   COMMAND sh -c "$<TARGET_FILE:ca-eval> ${PROJECT_BINARY_DIR}/grid-window-room.h5 --sky 1 --no-sun --grids ${PROJECT_BINARY_DIR}/grid-test.csv --grid-target 500 && cat ${PROJECT_BINARY_DIR}/grid-test.csv")
 set_tests_properties(ca_eval.GridsCsv PROPERTIES FIXTURES_REQUIRED grid_model
