@@ -16,6 +16,7 @@ packages=(
   liblcms2-dev libcairo2-dev
   libopenexr-dev
   libopencv-dev
+  libifcplusplus-dev libboost-dev
   xvfb xauth
   slurm-wlm munge
   python3

@@ -12,9 +12,13 @@ add_library(ca_common STATIC
   # scene/: scene.json, OBJ/MTL, triangles and patches, the examples
   scene/example_scenes.cpp
   scene/grids.cpp
+  scene/ifc/ifc_import.cpp
+  scene/ifc/ifc_reader.cpp
+  scene/ifc/step_file.cpp
   scene/obj_reader.cpp
   scene/patches.cpp
   scene/region_mesher.cpp
+  scene/room_outline.cpp
   scene/scene.cpp
   scene/triangulate.cpp
   # light/: sky, sky dome and sun
@@ -53,6 +57,16 @@ target_link_libraries(ca_common
 find_package(OpenEXR REQUIRED CONFIG)
 target_link_libraries(ca_common PRIVATE OpenEXR::OpenEXR)
 
+# IFC in (common/scene/ifc/): IFC++ and its CSG kernel Carve (Debian's libifcplusplus-dev, whose
+# headers need Boost's). Its libraries live outside the linker's path; its headers are system
+# headers, so our warnings stay on our code.
+find_library(CA_IFCPP_LIBRARY IfcPlusPlus PATHS /usr/lib/ifcplusplus REQUIRED NO_DEFAULT_PATH)
+find_library(CA_CARVE_LIBRARY carve PATHS /usr/lib/ifcplusplus REQUIRED NO_DEFAULT_PATH)
+find_path(CA_IFCPP_INCLUDE ifcpp/model/BuildingModel.h REQUIRED)
+find_path(CA_BOOST_INCLUDE boost/unordered_map.hpp REQUIRED)
+target_include_directories(ca_common SYSTEM PRIVATE ${CA_IFCPP_INCLUDE} ${CA_BOOST_INCLUDE})
+target_link_libraries(ca_common PUBLIC ${CA_IFCPP_LIBRARY} ${CA_CARVE_LIBRARY})
+
 # Thin command-line tools over ca_common; each only parses its arguments.
 function(ca_common_tool name source)
   add_executable(${name} ${source})
@@ -63,3 +77,4 @@ ca_common_tool(ca-sky cmd/ca-sky.cpp)
 ca_common_tool(ca-examples cmd/ca-examples.cpp)
 target_compile_definitions(ca-examples PRIVATE CA_CORNELL_SOURCE="${PROJECT_SOURCE_DIR}/examples/cornell-box")
 ca_common_tool(ca-eval cmd/ca-eval.cpp)
+ca_common_tool(ca-import-ifc cmd/ca-import-ifc.cpp)

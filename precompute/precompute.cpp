@@ -136,7 +136,9 @@ nlohmann::json scene_report(const Scene& scene, const PatchMesh& patches) {
             {"zero_area", scene.dropped.zero_area},
             {"sliver", scene.dropped.sliver}}},
           {"sensors", sensors},
-          {"point_lights", scene.lights.size()}};
+          {"point_lights", scene.lights.size()},
+          // The scene's rooms, for the viewer (docs/file-format.md, "/provenance").
+          {"rooms", nlohmann::json::parse(rooms_json(scene.rooms))}};
 }
 
 std::uint64_t peak_memory_bytes() {

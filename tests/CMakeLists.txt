@@ -3,6 +3,7 @@ add_executable(common_tests
   common/error_test.cpp
   common/scene_test.cpp
   common/grids_test.cpp
+  common/ifc_import_test.cpp
   common/photometry_test.cpp
   common/json_reader_test.cpp
   common/triangulate_test.cpp
@@ -275,6 +276,32 @@ add_test(NAME ca_eval.BadGridTargetExitsWithMessage
 set_tests_properties(ca_eval.BadGridTargetExitsWithMessage PROPERTIES FIXTURES_REQUIRED eval_model
   PASS_REGULAR_EXPRESSION "--grid-target: must be a positive illuminance in lx.*exit=1")
 
+# IFC in (docs/ifc-import.md): the two-storey test building imports, precomputes and views with
+# every space a room and every window glazing; broken files end with their line and exit 1,
+# writing nothing.
+set(ca_ifc_data ${CMAKE_CURRENT_SOURCE_DIR}/common/ifc)
+set(ca_ifc_out ${PROJECT_BINARY_DIR}/test-output/ifc)
+add_test(NAME ca_import_ifc.TwoStoreyBuildingImportsPrecomputesAndViews
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/common/ifc_building_test.sh $<TARGET_FILE:ca-import-ifc>
+          $<TARGET_FILE:ca-precompute> $<TARGET_FILE:ca-view> ${ca_ifc_data}/two-storey-mm.ifc
+          ${ca_ifc_out}/building)
+set_tests_properties(ca_import_ifc.TwoStoreyBuildingImportsPrecomputesAndViews PROPERTIES
+  TIMEOUT 300 ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "ifc-building-ok")
+# NAME FROM TO REGEX: the building with FROM replaced by TO must fail with REGEX and exit 1.
+function(ca_bad_ifc_test name from to regex)
+  set(d ${ca_ifc_out}/${name})
+  add_test(NAME ca_import_ifc.${name}
+    COMMAND sh -c "rm -rf ${d} && mkdir -p ${d} && sed '0,/${from}/s//${to}/' ${ca_ifc_data}/two-storey-mm.ifc > ${d}/bad.ifc && $<TARGET_FILE:ca-import-ifc> ${d}/bad.ifc -o ${d}/out; echo exit=$?; test ! -e ${d}/out/scene.json && echo nothing-written")
+  set_tests_properties(ca_import_ifc.${name} PROPERTIES PASS_REGULAR_EXPRESSION
+    "${regex}.*exit=1.*nothing-written")
+endfunction()
+ca_bad_ifc_test(SyntaxErrorNamesTheLine "SQUARE_METRE.)" "SQUARE_METRE."
+  "bad.ifc:15: #8=IFCSIUNIT: ';' before its parentheses are closed")
+ca_bad_ifc_test(MissingEntityNamesTheReference "((#7," "((#99999,"
+  "bad.ifc:17: #10=IFCUNITASSIGNMENT refers to #99999, which the file does not define")
+ca_bad_ifc_test(UnsupportedSchemaNamesIt "SCHEMA((.IFC4" "SCHEMA((\\x27IFC2X3"
+  "bad.ifc:5: FILE_SCHEMA \"IFC2X3\" is not supported: only IFC4 files are read")
+
 # A clone alone passes: nothing that builds, tests or runs refers to a path outside the repository.
 add_test(NAME repo.NoPathsOutsideTheRepository
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/repo_paths_test.sh ${PROJECT_SOURCE_DIR})
@@ -304,6 +331,7 @@ ca_exit_code_test(ca-examples ${PROJECT_BINARY_DIR}/test-output/exit-codes/examp
 ca_exit_code_test(ca-view @BAD_H5@ --headless --screenshot ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.png)
 ca_exit_code_test(ca-calibrate-projector @BAD_JSON@ -o ${PROJECT_BINARY_DIR}/test-output/exit-codes/never-cal.json)
 ca_exit_code_test(ca-pathtrace @BAD_JSON@ --sensors ${PROJECT_BINARY_DIR}/test-output/exit-codes/never.csv)
+ca_exit_code_test(ca-import-ifc @BAD_JSON@ -o ${PROJECT_BINARY_DIR}/test-output/exit-codes/never-ifc)
 if(CA_BUILD_BENCH)
   ca_exit_code_test(bench-eval-error @BAD_H5@)
   ca_exit_code_test(bench-viewer-latency @BAD_H5@)

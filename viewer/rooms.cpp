@@ -9,6 +9,8 @@
 #include <unordered_map>
 
 #include "common/base/error.h"
+#include "common/scene/room_outline.h"
+#include "common/scene/triangulate.h"
 
 namespace ca {
 
@@ -98,7 +100,88 @@ SeenFrom seen_from_transport(const ModelFile& file) {
   };
 }
 
+namespace {
+
+// The patches of a room over a floor region: every patch between floor and ceiling facing into
+// the space over the floor, and within kRevealReach of its edge (in the wall's thickness) the
+// glazing and the reveals, sills and soffits that see the inside (the wall's outer face sees
+// only the outside). `other_floor` marks floor patches of other rooms.
+std::vector<std::uint32_t> room_patches(const Model& m, const PlanRegion& region, const Room& room,
+                                        const SeenFrom& seen_from,
+                                        const std::function<bool(std::uint32_t)>& other_floor) {
+  const auto n = static_cast<std::uint32_t>(m.patch_count());
+  const double floor_z = room.floor_z, height = room.height;
+  std::vector<std::uint32_t> patches, near;
+  for (std::uint32_t p = 0; p < n; ++p) {
+    const Vec3& c = m.patch_centroid[p];
+    if (other_floor(p) && std::abs(c.z - floor_z) < 0.05) continue;
+    if (c.z < floor_z - 0.05 || c.z > floor_z + height + 0.05) continue;
+    const double d = region.distance(plan(c + kInset * m.patch_normal[p]));
+    if (d == 0 && glm::dot(m.patch_normal[p], room.centre - c) > 0) {
+      patches.push_back(p);
+    } else if (d < kRevealReach) {
+      near.push_back(p);
+    }
+  }
+  const std::vector<std::uint32_t> inside = patches;
+  const std::vector<std::vector<std::uint32_t>> seen =
+      seen_from ? seen_from(near) : std::vector<std::vector<std::uint32_t>>(near.size());
+  for (std::size_t k = 0; k < near.size(); ++k) {
+    const bool sees_inside = std::any_of(seen[k].begin(), seen[k].end(), [&](std::uint32_t q) {
+      return std::binary_search(inside.begin(), inside.end(), q);
+    });
+    if (sees_inside || m.materials[m.patch_material[near[k]]].kind == MaterialKind::Glazing)
+      patches.push_back(near[k]);
+  }
+  std::sort(patches.begin(), patches.end());
+  return patches;
+}
+
+// Rooms the scene named (its "rooms", or an IFC file's spaces), kept in the model file's report:
+// each footprint is the floor region, its floor and height given.
+std::vector<Room> stored_rooms(const Model& m, const std::vector<RoomOutline>& outlines,
+                               const SeenFrom& seen_from) {
+  std::vector<Room> rooms;
+  for (const RoomOutline& outline : outlines) {
+    PlanRegion region;
+    std::vector<Vec3> corners;
+    for (const Vec2& p : outline.footprint) corners.emplace_back(p.x, p.y, 0.0);
+    std::vector<std::uint32_t> order(corners.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::vector<TriangleIndices> triangles;
+    triangulate_polygon(corners, order, &triangles);
+    for (const TriangleIndices& t : triangles) {
+      region.triangles.push_back({plan(corners[t[0]]), plan(corners[t[1]]), plan(corners[t[2]])});
+      for (const auto& v : region.triangles.back())
+        region.lo = glm::min(region.lo, v), region.hi = glm::max(region.hi, v);
+    }
+    Room room;
+    room.floor_z = outline.floor_height;
+    room.height = outline.height;
+    room.floor_area_m2 = std::abs(signed_area(outline.footprint));
+    Vec2 centre(0);
+    for (const Vec2& p : outline.footprint) centre += p;
+    centre /= double(outline.footprint.size());
+    if (!contains(outline.footprint, centre)) centre = region.triangles.empty() ? centre :
+        (region.triangles[0][0] + region.triangles[0][1] + region.triangles[0][2]) / 3.0;
+    room.centre = {centre.x, centre.y, room.floor_z + 0.5 * room.height};
+    room.patches = room_patches(m, region, room, seen_from, [&](std::uint32_t p) {
+      return is_floor_patch(m, p) && region.distance(plan(m.patch_centroid[p])) > 0;
+    });
+    char area[32];
+    std::snprintf(area, sizeof area, "%.1f m²", room.floor_area_m2);
+    room.name = outline.name + " (" + (outline.storey.empty() ? "" : outline.storey + ", ") +
+                area + ")";
+    rooms.push_back(std::move(room));
+  }
+  return rooms;
+}
+
+}  // namespace
+
 std::vector<Room> find_rooms(const Model& m, const SeenFrom& seen_from) {
+  const std::vector<RoomOutline> outlines = rooms_from_report(m.report_json);
+  if (!outlines.empty()) return stored_rooms(m, outlines, seen_from);
   const auto n = static_cast<std::uint32_t>(m.patch_count());
   // Floors: upward-facing patches joined through shared vertices.
   UnionFind sets(n);
@@ -160,34 +243,11 @@ std::vector<Room> find_rooms(const Model& m, const SeenFrom& seen_from) {
     room.height = height;
     room.floor_area_m2 = area;
     room.centre = {centre.x, centre.y, floor_z + 0.5 * height};
-    // Inside: between floor and ceiling, facing into the space over the floor.
-    std::vector<std::uint32_t> near;
-    for (std::uint32_t p = 0; p < n; ++p) {
-      const Vec3& c = m.patch_centroid[p];
-      // Another floor at this level (seen through a door) belongs to another room; a sill or
-      // a table top above it is part of this one.
-      if (floor_of[p] != ~0u && floor_of[p] != root && std::abs(c.z - floor_z) < 0.05) continue;
-      if (c.z < floor_z - 0.05 || c.z > floor_z + height + 0.05) continue;
-      const double d = region.distance(plan(c + kInset * m.patch_normal[p]));
-      if (d == 0 && glm::dot(m.patch_normal[p], room.centre - c) > 0) {
-        room.patches.push_back(p);
-      } else if (d < kRevealReach) {
-        near.push_back(p);
-      }
-    }
-    // In the wall's thickness: glazing, and the reveals, sills and soffits that see the
-    // inside (the wall's outer face sees only the outside).
-    const std::vector<std::uint32_t> inside = room.patches;
-    const std::vector<std::vector<std::uint32_t>> seen =
-        seen_from ? seen_from(near) : std::vector<std::vector<std::uint32_t>>(near.size());
-    for (std::size_t k = 0; k < near.size(); ++k) {
-      const bool sees_inside = std::any_of(seen[k].begin(), seen[k].end(), [&](std::uint32_t q) {
-        return std::binary_search(inside.begin(), inside.end(), q);
-      });
-      if (sees_inside || m.materials[m.patch_material[near[k]]].kind == MaterialKind::Glazing)
-        room.patches.push_back(near[k]);
-    }
-    std::sort(room.patches.begin(), room.patches.end());
+    // Another floor at this level (seen through a door) belongs to another room; a sill or
+    // a table top above it is part of this one.
+    room.patches = room_patches(m, region, room, seen_from, [&](std::uint32_t p) {
+      return floor_of[p] != ~0u && floor_of[p] != root;
+    });
     rooms.push_back(std::move(room));
   }
   std::sort(rooms.begin(), rooms.end(), [](const Room& a, const Room& b) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/base/messages.h"
+#include "common/scene/room_outline.h"
 #include "common/scene/scene.h"
 
 namespace ca {
@@ -56,6 +57,45 @@ Grid expand_grid(const GridSpec& spec, std::vector<Sensor>* sensors) {
     for (int i = 0; i < g.columns; ++i)
       sensors->push_back({grid_point_name(spec.name, i, j), g.cell_centre(i, j), g.normal});
   return g;
+}
+
+std::optional<Grid> expand_room_grid(const RoomGridSpec& spec, const RoomOutline& room,
+                                     std::vector<Sensor>* sensors,
+                                     std::vector<std::string>* warnings) {
+  const PlanRectangle r = bounding_rectangle(room.footprint);
+  const double z = room.floor_height + spec.height;
+  const std::string what = "grid of room " + quote(room.name);
+  if (!(spec.height > 0) || !(spec.height < room.height)) {
+    throw InputError(spec.at, what + ": the work plane " + format_number(spec.height) +
+                                  " m above the floor must lie inside the room (" +
+                                  format_number(room.height, 4) + " m high)");
+  }
+  if (std::min(glm::length(r.u), glm::length(r.v)) <= 2 * spec.border) {
+    warnings->push_back(room.defined_at.str() + ": room " + quote(room.name) + " (" +
+                        format_number(glm::length(r.u), 4) + " x " +
+                        format_number(glm::length(r.v), 4) + " m) is too small for a grid with a " +
+                        format_number(spec.border) + " m border; it has none");
+    return std::nullopt;
+  }
+  const double area = std::abs(signed_area(room.footprint));
+  if (r.area() > 1.001 * area) {
+    warnings->push_back(room.defined_at.str() + ": room " + quote(room.name) +
+                        " is not a rectangle (" + format_number(area, 4) + " m² of " +
+                        format_number(r.area(), 4) +
+                        " m² around it); its grid covers the enclosing rectangle");
+  }
+  GridSpec g;
+  g.name = room.name;
+  g.at = room.defined_at;
+  g.plane.origin = Vec3(r.origin, z);
+  g.plane.u = Vec3(r.u, 0);
+  g.plane.v = Vec3(r.v, 0);
+  g.plane.normal = Vec3(0, 0, 1);
+  g.spacing = spec.spacing;
+  g.border = spec.border;
+  g.spacing_at = spec.spacing_at.line ? spec.spacing_at : spec.at;
+  g.border_at = spec.border_at.line ? spec.border_at : spec.at;
+  return expand_grid(g, sensors);
 }
 
 std::string grid_point_name(std::string_view grid, int i, int j) {

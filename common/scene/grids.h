@@ -18,6 +18,7 @@
 namespace ca {
 
 struct Sensor;
+struct RoomOutline;
 
 // EN 12464-1 leaves a band along the walls out of the task area; 0.5 m is its suggestion.
 inline constexpr double kDefaultGridBorder = 0.5;
@@ -58,6 +59,25 @@ struct GridSpec {
 // the sensors at the cell centres to `sensors`. Throws InputError when the spacing is not
 // positive, the border is negative or leaves nothing of the plane.
 Grid expand_grid(const GridSpec& spec, std::vector<Sensor>* sensors);
+
+// A grid per room ("grids": "rooms"): a work plane `height` above each room's floor, over the
+// room's footprint (its smallest enclosing rectangle along one of its walls).
+inline constexpr double kDefaultRoomGridHeight = 0.8;   // m, EN 12464-1's usual work plane
+inline constexpr double kDefaultRoomGridSpacing = 0.5;  // m
+struct RoomGridSpec {
+  FileLoc at;  // the "grids" entry
+  double height = kDefaultRoomGridHeight;
+  double spacing = kDefaultRoomGridSpacing;
+  double border = kDefaultGridBorder;
+  FileLoc spacing_at, border_at;
+};
+
+// The grid of one room, named after it, its points appended to `sensors`; nullopt (with a
+// warning) when the border leaves nothing of the room. A footprint that is not a rectangle
+// gets a warning: its grid covers the enclosing rectangle, points outside the room included.
+std::optional<Grid> expand_room_grid(const RoomGridSpec& spec, const RoomOutline& room,
+                                     std::vector<Sensor>* sensors,
+                                     std::vector<std::string>* warnings);
 
 // "desk[3,0]": the name of grid point (i, j).
 std::string grid_point_name(std::string_view grid, int i, int j);

@@ -12,6 +12,7 @@
 #include "common/file/json_reader.h"
 #include "common/file/text_file.h"
 #include "common/scene/grids.h"
+#include "common/scene/ifc/ifc_import.h"
 #include "common/scene/obj_reader.h"
 #include "common/scene/triangulate.h"
 
@@ -216,11 +217,20 @@ std::map<std::string, MaterialSpec> read_material_specs(const JsonNode& root) {
 }
 
 // Reads up, scale and north into the scene; they define how every model position is read.
-void read_frame(const JsonNode& root, Scene* scene) {
+// An IFC geometry brings its own: z up, metres, and its true north as the default.
+void read_frame(const JsonNode& root, const IfcImport* ifc, Scene* scene) {
   if (auto n = root.find("up")) scene->up = n->one_of({"y", "z"});
   if (auto n = root.find("scale")) scene->scale = n->positive();
+  if (ifc) {
+    if (auto n = root.find("up"); n && scene->up != "z")
+      n->fail(n->label() + ": an IFC geometry is z up; leave \"up\" out or give \"z\"");
+    if (auto n = root.find("scale"))
+      n->fail(n->label() + ": an IFC geometry is read in metres from its own length unit (" +
+              ifc->length_unit + "); leave \"scale\" out");
+    scene->up = "z";
+  }
   const Vec3 up = up_axis(scene->up);
-  scene->north_model = scene->up == "z" ? Vec3(0, 1, 0) : Vec3(0, 0, -1);
+  scene->north_model = ifc ? ifc->north : scene->up == "z" ? Vec3(0, 1, 0) : Vec3(0, 0, -1);
   if (auto n = root.find("north")) {
     const Vec3 north = to_vec3(n->triple());
     const double length = glm::length(north);
@@ -234,7 +244,12 @@ void read_frame(const JsonNode& root, Scene* scene) {
   }
 }
 
-void read_site(const JsonNode& root, Scene* scene) {
+void read_site(const JsonNode& root, const IfcImport* ifc, Scene* scene) {
+  if (ifc) {
+    scene->site.latitude = ifc->latitude.value_or(0);
+    scene->site.longitude = ifc->longitude.value_or(0);
+    scene->site.elevation = ifc->elevation.value_or(0);
+  }
   const std::optional<JsonNode> site = root.find("site");
   if (!site) return;
   site->expect_fields({"latitude", "longitude", "timezone", "elevation"}, quote("site"));
@@ -456,11 +471,115 @@ GridPlane read_grid_box(const JsonNode& node, const ModelFrame& frame, const std
   return plane;
 }
 
+// ---- rooms ----
+
+// A room of scene.json in model coordinates: footprint [a, b] on the model's horizontal axes,
+// floor_height on its up axis.
+RoomOutline read_room(const JsonNode& raw, std::map<std::string, int>* seen) {
+  raw.expect_fields({"name", "storey", "footprint", "floor_height", "height"},
+                    item_label(raw, "room"));
+  RoomOutline room;
+  room.name = read_item_name(raw, "room", seen);
+  const JsonNode node = raw.owned_by("room " + quote(room.name));
+  if (room.name.find_first_of("[],") != std::string::npos) {
+    const JsonNode n = node.required("name");
+    n.fail(n.label() + " " + quote(room.name) + " must not contain '[', ']' or ',' (it names the "
+           "room's grid)");
+  }
+  room.defined_at = node.loc();
+  if (auto n = node.find("storey")) room.storey = n->string();
+  const JsonNode footprint = node.required("footprint");
+  for (const JsonNode& corner : footprint.elements()) {
+    const std::vector<JsonNode> e = corner.elements();
+    if (e.size() != 2) corner.fail(corner.label() + " must be [a, b] on the model's horizontal axes");
+    room.footprint.emplace_back(e[0].number(), e[1].number());
+  }
+  if (room.footprint.size() < 3)
+    footprint.fail(footprint.label() + " needs at least 3 corners, got " +
+                   std::to_string(room.footprint.size()));
+  room.floor_height = node.required("floor_height").number();
+  room.height = node.required("height").positive();
+  return room;
+}
+
+// Rooms into the world frame: the plan polygon turned with the model, counter-clockwise.
+RoomOutline room_in_world(const RoomOutline& model_room, const ModelFrame& frame,
+                          const std::string& up) {
+  RoomOutline r = model_room;
+  r.footprint.clear();
+  double z = 0;
+  for (const Vec2& p : model_room.footprint) {
+    const Vec3 m = up == "z" ? Vec3(p.x, p.y, model_room.floor_height)
+                             : Vec3(p.x, model_room.floor_height, p.y);
+    const Vec3 w = frame.point(m);
+    r.footprint.emplace_back(w.x, w.y);
+    z = w.z;
+  }
+  r.floor_height = z;
+  r.height = model_room.height * frame.scale;
+  r.footprint = simplified_outline(r.footprint, 1e-9 * frame.scale);
+  if (r.footprint.size() < 3)
+    throw InputError(r.defined_at, "room " + quote(r.name) + ": the footprint has no area");
+  return r;
+}
+
+void read_rooms(const JsonNode& root, const ModelFrame& frame, const IfcImport* ifc,
+                Scene* scene) {
+  std::vector<RoomOutline> rooms;
+  if (auto list = root.find("rooms")) {
+    std::map<std::string, int> seen;
+    for (const JsonNode& raw : list->elements()) rooms.push_back(read_room(raw, &seen));
+  } else if (ifc) {
+    rooms = ifc->rooms;
+  }
+  for (const RoomOutline& r : rooms) scene->rooms.push_back(room_in_world(r, frame, scene->up));
+}
+
+// ---- grids ----
+
+// "grids": "rooms", or an entry {"rooms": true, "height", "spacing", "border"}: one grid per room.
+void add_room_grids(const JsonNode& node, bool shorthand, Scene* scene,
+                    std::map<std::string, int>* seen) {
+  RoomGridSpec spec;
+  spec.at = node.loc();
+  if (!shorthand) {
+    node.expect_fields({"rooms", "height", "spacing", "border"}, "the rooms' grids");
+    const JsonNode flag = node.required("rooms");
+    if (!flag.boolean()) flag.fail(flag.label() + " must be true (or leave the entry out)");
+    if (auto n = node.find("height")) spec.height = n->number();
+    if (auto n = node.find("spacing")) spec.spacing = n->number(), spec.spacing_at = n->loc();
+    if (auto n = node.find("border")) spec.border = n->number(), spec.border_at = n->loc();
+  }
+  if (scene->rooms.empty()) {
+    node.fail("\"grids\": a grid per room needs rooms: list them under \"rooms\", or name an "
+              "IFC geometry with spaces");
+  }
+  for (const RoomOutline& room : scene->rooms) {
+    const auto [it, fresh] = seen->emplace(room.name, spec.at.line);
+    if (!fresh) {
+      node.fail("grid " + quote(room.name) + " of the room of that name is named twice (also at "
+                "line " + std::to_string(it->second) + ")");
+    }
+    if (std::optional<Grid> g = expand_room_grid(spec, room, &scene->sensors, &scene->warnings))
+      scene->grids.push_back(*g);
+  }
+}
+
 void read_grids(const JsonNode& root, const ModelFrame& frame, Scene* scene) {
   const std::optional<JsonNode> grids = root.find("grids");
   if (!grids) return;
   std::map<std::string, int> seen;
+  if (grids->json().is_string()) {
+    if (grids->string() != "rooms")
+      grids->fail(grids->label() + " must be a list of grids or \"rooms\" (a grid per room)");
+    add_room_grids(*grids, true, scene, &seen);
+    return;
+  }
   for (const JsonNode& raw : grids->elements()) {
+    if (raw.json().is_object() && raw.json().contains("rooms")) {
+      add_room_grids(raw, false, scene, &seen);
+      continue;
+    }
     raw.expect_fields({"name", "corners", "min", "max", "height", "spacing", "border", "normal"},
                       item_label(raw, "grid"));
     const std::string name = read_item_name(raw, "grid", &seen);
@@ -508,9 +627,9 @@ std::filesystem::path read_geometry_path(const JsonNode& root,
   std::string ext = given.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
-  if (ext != ".obj") {
-    node.fail(node.label() + " must be an OBJ file (.obj), got " + quote(given.string()) +
-              "; other formats are not read yet");
+  if (ext != ".obj" && ext != ".ifc") {
+    node.fail(node.label() + " must be an OBJ (.obj) or IFC (.ifc) file, got " +
+              quote(given.string()) + "; other formats are not read yet");
   }
   return given.is_absolute() ? given : scene_file.parent_path() / given;
 }
@@ -800,6 +919,76 @@ class MeshBuilder {
   std::vector<std::uint32_t> index_;  // OBJ vertex -> mesh vertex
 };
 
+// ---- an IFC geometry ----
+
+bool is_ifc(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return ext == ".ifc";
+}
+
+IfcImport read_ifc_geometry(const JsonNode& root, const std::filesystem::path& file) {
+  std::string reason;
+  if (!read_text_file(file, &reason)) {
+    const JsonNode node = root.required("geometry");
+    node.fail("cannot read the model " + quote(node.string()) + " (" + file.string() +
+              "): " + reason);
+  }
+  return import_ifc(file);
+}
+
+// The import's kinds and transmittances, unless scene.json says otherwise for a material.
+std::map<std::string, MaterialSpec> with_ifc_defaults(const IfcImport& ifc,
+                                                      std::map<std::string, MaterialSpec> specs) {
+  for (std::size_t i = 0; i < ifc.materials.size(); ++i) {
+    const ImportedMaterial& m = ifc.materials[i];
+    if (!m.glazing) continue;
+    auto [it, fresh] = specs.try_emplace(m.name);
+    MaterialSpec& spec = it->second;
+    if (fresh) spec.name = m.name, spec.at = ifc.model.material_first_use[i];
+    if (spec.kind && *spec.kind != MaterialKind::Glazing) continue;
+    spec.kind = MaterialKind::Glazing;
+    if (!spec.transmittance) {
+      spec.transmittance = m.transmittance;
+      spec.transmittance_at = ifc.model.material_first_use[i];
+    }
+  }
+  return specs;
+}
+
+// What the import defaulted or left out, one line each (the full list: ca-import-ifc --report).
+void add_ifc_warnings(const IfcImport& ifc, std::vector<std::string>* warnings) {
+  auto ids = [](const std::vector<ImportNote>& notes) {
+    std::vector<std::string> out;
+    for (std::size_t k = 0; k < notes.size() && k < 8; ++k)
+      out.push_back(std::string(1, '#') + std::to_string(notes[k].entity_id));
+    if (notes.size() > 8) out.push_back("...");
+    return join(out);
+  };
+  if (!ifc.not_imported.empty())
+    warnings->push_back(ifc.file + ": " + std::to_string(ifc.not_imported.size()) +
+                        " elements have no geometry the importer could convert and are left "
+                        "out (" + ids(ifc.not_imported) + "); ca-import-ifc --report lists them");
+  if (!ifc.without_material.empty())
+    warnings->push_back(ifc.file + ": " + std::to_string(ifc.without_material.size()) +
+                        " elements have no material or surface style and are grey " +
+                        format_number(kDefaultImportGrey) + " (" + ids(ifc.without_material) +
+                        "); give material " + quote(kDefaultMaterialName) +
+                        " a colour in scene.json");
+  for (std::size_t i = 0; i < ifc.materials.size(); ++i) {
+    const ImportedMaterial& m = ifc.materials[i];
+    if (m.colour_defaulted && m.name != kDefaultMaterialName)
+      warnings->push_back(ifc.model.material_first_use[i].str() + ": material " + quote(m.name) +
+                          " has no colour in the file: grey " + format_number(kDefaultImportGrey));
+    if (m.transmittance_defaulted)
+      warnings->push_back(ifc.model.material_first_use[i].str() + ": glazing " + quote(m.name) +
+                          ": the file gives no VisibleLightTransmittance; transmittance " +
+                          format_number(kDefaultGlazingTransmittance) +
+                          " (default; set it in scene.json \"materials\")");
+  }
+}
+
 ObjModel read_model(const JsonNode& root, const std::filesystem::path& file) {
   std::string reason;
   const std::optional<std::string> text = read_text_file(file, &reason);
@@ -832,29 +1021,35 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
     root.fail("the scene must be a JSON object {...}, got " + json_type_phrase(root.json()));
   }
   root.expect_fields({"geometry", "up", "scale", "north", "site", "ground", "patches", "materials",
-                      "lights", "sensors", "grids"},
+                      "lights", "sensors", "rooms", "grids"},
                      "the scene");
 
   scene.geometry_file = read_geometry_path(root, scene_file);
-  read_frame(root, &scene);
+  std::optional<IfcImport> ifc;
+  if (is_ifc(scene.geometry_file)) ifc = read_ifc_geometry(root, scene.geometry_file);
+  const IfcImport* imported = ifc ? &*ifc : nullptr;
+  read_frame(root, imported, &scene);
   const ModelFrame frame = frame_of(scene);
-  read_site(root, &scene);
+  read_site(root, imported, &scene);
   read_ground(root, &scene);
   const std::map<std::string, PatchSizeSpec> sizes = read_patches(root, &scene);
-  const std::map<std::string, MaterialSpec> specs = read_material_specs(root);
+  std::map<std::string, MaterialSpec> specs = read_material_specs(root);
+  if (ifc) specs = with_ifc_defaults(*ifc, std::move(specs));
   read_lights(root, frame, scene_file, &scene);
   read_sensors(root, frame, &scene);
+  read_rooms(root, frame, imported, &scene);
   read_grids(root, frame, &scene);
 
-  const ObjModel model = read_model(root, scene.geometry_file);
-  scene.warnings = model.warnings;
+  const ObjModel model = ifc ? std::move(ifc->model) : read_model(root, scene.geometry_file);
+  scene.warnings.insert(scene.warnings.begin(), model.warnings.begin(), model.warnings.end());
+  if (ifc) add_ifc_warnings(*ifc, &scene.warnings);
   const MaterialResolver resolver(model, specs, sizes, &scene.warnings);
   for (std::size_t i = 0; i < model.materials.size(); ++i)
     scene.materials.push_back(resolver.resolve(i));
   warn_unused<MaterialSpec>(specs, "material", model.materials, &scene.warnings,
-                            [](const MaterialSpec& s) { return s.at; });
+                            [](const MaterialSpec& spec) { return spec.at; });
   warn_unused<PatchSizeSpec>(sizes, "\"patches.per_material\": material", model.materials,
-                             &scene.warnings, [](const PatchSizeSpec& s) { return s.at; });
+                             &scene.warnings, [](const PatchSizeSpec& spec) { return spec.at; });
 
   MeshBuilder(model, frame, options, &scene).build();
   return scene;

@@ -17,6 +17,7 @@
 #include "common/base/types.h"
 #include "common/light/photometry.h"
 #include "common/scene/grids.h"
+#include "common/scene/room_outline.h"
 
 namespace ca {
 
@@ -97,6 +98,9 @@ struct Scene {
   std::vector<PointLight> lights;
   std::vector<Sensor> sensors;  // as listed, then the points of each grid
   std::vector<Grid> grids;      // their points are sensors [first_sensor, + point_count())
+  // Rooms, world frame (plan x east, y north; heights z): from scene.json "rooms", else from
+  // the spaces of an IFC geometry. Empty: the viewer finds rooms in the geometry itself.
+  std::vector<RoomOutline> rooms;
   Mesh mesh;
   DroppedTriangles dropped;
   // Things the user may want to know but that don't stop loading, each "file:line: what":
@@ -124,7 +128,8 @@ struct SceneLoadOptions {
 Vec3 model_to_world_point(const Scene& scene, const Vec3& model_point);
 Vec3 model_to_world_direction(const Scene& scene, const Vec3& model_direction);  // unit length
 
-// Reads scene.json and its model (docs/scene-format.md). Throws InputError naming the file,
+// Reads scene.json and its model (docs/scene-format.md): an OBJ, or an IFC file imported in
+// memory (docs/ifc-import.md), its import notes among the warnings. Throws InputError naming the file,
 // the line and what is wrong; warnings are in Scene::warnings, dropped triangles in
 // Scene::dropped.
 Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions& options = {});
