@@ -75,7 +75,7 @@ class Writer:
 
 def real(x):
     """A STEP real: always with a decimal point."""
-    text = "%.6g" % x
+    text = "%.12g" % x
     return text if any(c in text for c in ".eE") else text + "."
 
 

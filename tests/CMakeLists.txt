@@ -283,7 +283,8 @@ set(ca_ifc_data ${CMAKE_CURRENT_SOURCE_DIR}/common/ifc)
 set(ca_ifc_out ${PROJECT_BINARY_DIR}/test-output/ifc)
 add_test(NAME ca_import_ifc.TwoStoreyBuildingImportsPrecomputesAndViews
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/common/ifc_building_test.sh $<TARGET_FILE:ca-import-ifc>
-          $<TARGET_FILE:ca-precompute> $<TARGET_FILE:ca-view> ${ca_ifc_data}/two-storey-mm.ifc
+          $<TARGET_FILE:ca-precompute> $<TARGET_FILE:ca-view> $<TARGET_FILE:ca-eval>
+          ${ca_ifc_data}/two-storey-mm.ifc
           ${ca_ifc_out}/building)
 set_tests_properties(ca_import_ifc.TwoStoreyBuildingImportsPrecomputesAndViews PROPERTIES
   TIMEOUT 300 ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "ifc-building-ok")

@@ -162,16 +162,19 @@ std::vector<Room> stored_rooms(const Model& m, const std::vector<RoomOutline>& o
     Vec2 centre(0);
     for (const Vec2& p : outline.footprint) centre += p;
     centre /= double(outline.footprint.size());
-    if (!contains(outline.footprint, centre)) centre = region.triangles.empty() ? centre :
-        (region.triangles[0][0] + region.triangles[0][1] + region.triangles[0][2]) / 3.0;
+    if (!contains(outline.footprint, centre))
+      centre =
+          region.triangles.empty()
+              ? centre
+              : (region.triangles[0][0] + region.triangles[0][1] + region.triangles[0][2]) / 3.0;
     room.centre = {centre.x, centre.y, room.floor_z + 0.5 * room.height};
     room.patches = room_patches(m, region, room, seen_from, [&](std::uint32_t p) {
       return is_floor_patch(m, p) && region.distance(plan(m.patch_centroid[p])) > 0;
     });
     char area[32];
     std::snprintf(area, sizeof area, "%.1f m²", room.floor_area_m2);
-    room.name = outline.name + " (" + (outline.storey.empty() ? "" : outline.storey + ", ") +
-                area + ")";
+    room.name =
+        outline.name + " (" + (outline.storey.empty() ? "" : outline.storey + ", ") + area + ")";
     rooms.push_back(std::move(room));
   }
   return rooms;

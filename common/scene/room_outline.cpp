@@ -36,9 +36,9 @@ std::vector<Vec2> simplified_outline(std::vector<Vec2> polygon, double tolerance
       const Vec2 prev = polygon[(i + n - 1) % n], here = polygon[i], next = polygon[(i + 1) % n];
       const double span = glm::length(next - prev);
       const bool repeated = glm::length(here - prev) <= tolerance;
-      const bool collinear =
-          span > 0 && std::abs(cross(next - prev, here - prev)) / span <= tolerance &&
-          glm::dot(here - prev, next - here) >= 0;
+      const bool collinear = span > 0 &&
+                             std::abs(cross(next - prev, here - prev)) / span <= tolerance &&
+                             glm::dot(here - prev, next - here) >= 0;
       if (repeated || collinear) {
         polygon.erase(polygon.begin() + static_cast<std::ptrdiff_t>(i));
         changed = true;

@@ -3,8 +3,8 @@
 // scene.json, and give the viewer its rooms and "grids": "rooms" its work planes.
 #pragma once
 
-#include <string>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "common/base/error.h"
@@ -14,10 +14,10 @@ namespace ca {
 
 struct RoomOutline {
   std::string name;
-  std::string storey;                 // empty when not known
+  std::string storey;           // empty when not known
   std::vector<Vec2> footprint;  // plan polygon, counter-clockwise, last != first
-  double floor_height = 0;            // m, of the floor on the up axis
-  double height = 0;                  // m, floor to ceiling
+  double floor_height = 0;      // m, of the floor on the up axis
+  double height = 0;            // m, floor to ceiling
   FileLoc defined_at;
 };
 
@@ -28,8 +28,7 @@ double signed_area(const std::vector<Vec2>& polygon);
 bool contains(const std::vector<Vec2>& polygon, Vec2 p);
 
 // The polygon without repeated and collinear vertices (within `tolerance` m), counter-clockwise.
-std::vector<Vec2> simplified_outline(std::vector<Vec2> polygon,
-                                           double tolerance = 1e-6);
+std::vector<Vec2> simplified_outline(std::vector<Vec2> polygon, double tolerance = 1e-6);
 
 // The smallest rectangle around the polygon with one side along one of its edges: corner and
 // the two edge vectors (u along the edge, v to its left).

@@ -483,7 +483,8 @@ RoomOutline read_room(const JsonNode& raw, std::map<std::string, int>* seen) {
   const JsonNode node = raw.owned_by("room " + quote(room.name));
   if (room.name.find_first_of("[],") != std::string::npos) {
     const JsonNode n = node.required("name");
-    n.fail(n.label() + " " + quote(room.name) + " must not contain '[', ']' or ',' (it names the "
+    n.fail(n.label() + " " + quote(room.name) +
+           " must not contain '[', ']' or ',' (it names the "
            "room's grid)");
   }
   room.defined_at = node.loc();
@@ -491,7 +492,8 @@ RoomOutline read_room(const JsonNode& raw, std::map<std::string, int>* seen) {
   const JsonNode footprint = node.required("footprint");
   for (const JsonNode& corner : footprint.elements()) {
     const std::vector<JsonNode> e = corner.elements();
-    if (e.size() != 2) corner.fail(corner.label() + " must be [a, b] on the model's horizontal axes");
+    if (e.size() != 2)
+      corner.fail(corner.label() + " must be [a, b] on the model's horizontal axes");
     room.footprint.emplace_back(e[0].number(), e[1].number());
   }
   if (room.footprint.size() < 3)
@@ -523,8 +525,7 @@ RoomOutline room_in_world(const RoomOutline& model_room, const ModelFrame& frame
   return r;
 }
 
-void read_rooms(const JsonNode& root, const ModelFrame& frame, const IfcImport* ifc,
-                Scene* scene) {
+void read_rooms(const JsonNode& root, const ModelFrame& frame, const IfcImport* ifc, Scene* scene) {
   std::vector<RoomOutline> rooms;
   if (auto list = root.find("rooms")) {
     std::map<std::string, int> seen;
@@ -551,14 +552,17 @@ void add_room_grids(const JsonNode& node, bool shorthand, Scene* scene,
     if (auto n = node.find("border")) spec.border = n->number(), spec.border_at = n->loc();
   }
   if (scene->rooms.empty()) {
-    node.fail("\"grids\": a grid per room needs rooms: list them under \"rooms\", or name an "
-              "IFC geometry with spaces");
+    node.fail(
+        "\"grids\": a grid per room needs rooms: list them under \"rooms\", or name an "
+        "IFC geometry with spaces");
   }
   for (const RoomOutline& room : scene->rooms) {
     const auto [it, fresh] = seen->emplace(room.name, spec.at.line);
     if (!fresh) {
-      node.fail("grid " + quote(room.name) + " of the room of that name is named twice (also at "
-                "line " + std::to_string(it->second) + ")");
+      node.fail("grid " + quote(room.name) +
+                " of the room of that name is named twice (also at "
+                "line " +
+                std::to_string(it->second) + ")");
     }
     if (std::optional<Grid> g = expand_room_grid(spec, room, &scene->sensors, &scene->warnings))
       scene->grids.push_back(*g);
@@ -969,7 +973,8 @@ void add_ifc_warnings(const IfcImport& ifc, std::vector<std::string>* warnings) 
   if (!ifc.not_imported.empty())
     warnings->push_back(ifc.file + ": " + std::to_string(ifc.not_imported.size()) +
                         " elements have no geometry the importer could convert and are left "
-                        "out (" + ids(ifc.not_imported) + "); ca-import-ifc --report lists them");
+                        "out (" +
+                        ids(ifc.not_imported) + "); ca-import-ifc --report lists them");
   if (!ifc.without_material.empty())
     warnings->push_back(ifc.file + ": " + std::to_string(ifc.without_material.size()) +
                         " elements have no material or surface style and are grey " +
@@ -1040,9 +1045,11 @@ Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions
   read_rooms(root, frame, imported, &scene);
   read_grids(root, frame, &scene);
 
+  std::vector<std::string> import_warnings;
+  if (ifc) add_ifc_warnings(*ifc, &import_warnings);
   const ObjModel model = ifc ? std::move(ifc->model) : read_model(root, scene.geometry_file);
   scene.warnings.insert(scene.warnings.begin(), model.warnings.begin(), model.warnings.end());
-  if (ifc) add_ifc_warnings(*ifc, &scene.warnings);
+  scene.warnings.insert(scene.warnings.end(), import_warnings.begin(), import_warnings.end());
   const MaterialResolver resolver(model, specs, sizes, &scene.warnings);
   for (std::size_t i = 0; i < model.materials.size(); ++i)
     scene.materials.push_back(resolver.resolve(i));

@@ -129,8 +129,8 @@ Vec3 model_to_world_point(const Scene& scene, const Vec3& model_point);
 Vec3 model_to_world_direction(const Scene& scene, const Vec3& model_direction);  // unit length
 
 // Reads scene.json and its model (docs/scene-format.md): an OBJ, or an IFC file imported in
-// memory (docs/ifc-import.md), its import notes among the warnings. Throws InputError naming the file,
-// the line and what is wrong; warnings are in Scene::warnings, dropped triangles in
+// memory (docs/ifc-import.md), its import notes among the warnings. Throws InputError naming the
+// file, the line and what is wrong; warnings are in Scene::warnings, dropped triangles in
 // Scene::dropped.
 Scene load_scene(const std::filesystem::path& scene_file, const SceneLoadOptions& options = {});
 

@@ -1,15 +1,23 @@
 #!/usr/bin/env bash
 # The IFC target (docs/ifc-import.md): the two-storey test building (6 spaces, 10 windows)
 # imports, precomputes (draft, coarse) and views headless, with every space a room of the
-# viewer and every window glazing.
-#   ifc_building_test.sh CA_IMPORT_IFC CA_PRECOMPUTE CA_VIEW MODEL.ifc OUT_DIR
+# viewer and every window glazing, and a grid per room that ca-eval --grids reports.
+#   ifc_building_test.sh CA_IMPORT_IFC CA_PRECOMPUTE CA_VIEW CA_EVAL MODEL.ifc OUT_DIR
 set -euo pipefail
-import=$1 precompute=$2 view=$3 ifc=$4 out=$5
+(($# == 6)) || { echo "usage: $0 CA_IMPORT_IFC CA_PRECOMPUTE CA_VIEW CA_EVAL MODEL.ifc OUT_DIR" >&2; exit 2; }
+import=$1 precompute=$2 view=$3 eval=$4 ifc=$5 out=$6
 rm -rf "$out" && mkdir -p "$out"
 
 "$import" "$ifc" -o "$out/import" --report "$out/import-report.json" > "$out/import.txt"
 grep -q '^windows: 10 ' "$out/import.txt"
 grep -q '^spaces (rooms): 6 on 2 storeys$' "$out/import.txt"
+# A work-plane grid per room (1 m spacing: a few points each, quick).
+python3 - "$out/import/scene.json" <<'PY'
+import json, sys
+scene = json.load(open(sys.argv[1]))
+scene["grids"] = [{"rooms": True, "spacing": 1.0}]
+json.dump(scene, open(sys.argv[1], "w"), indent=2)
+PY
 
 "$precompute" "$out/import/scene.json" -o "$out/building.h5" --preset draft --patch-size 1 \
   --rays 16 --sky-level 2 -q --report "$out/precompute-report.json"
@@ -25,6 +33,11 @@ assert abs(glazing - 10 * pane) < 1e-6, (glazing, 10 * pane)
 assert len(r["rooms"]) == 6, r["rooms"]
 print("glazing %.3f m2 = 10 windows" % glazing)
 PY
+
+# ca-eval --grids: one row per room, named after it, with a daylight factor under the overcast sky.
+"$eval" "$out/building.h5" --sky 1 --no-sun --grids "$out/grids.csv" > /dev/null
+cat "$out/grids.csv"
+test "$(grep -cE '^[01]\.0[123] [A-Za-z ]+,(3,4|4,3),12,([0-9.]+,){4}300,([0-9.]+,){3}[0-9.]+$' "$out/grids.csv")" = 6
 
 cat > "$out/script.txt" <<SCRIPT
 size 160x100

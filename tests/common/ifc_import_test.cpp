@@ -6,6 +6,8 @@
 // rooms per storey (inner walls at x = 4 and 8, 0.1 m; outer walls 0.2 m), storeys 3 m apart,
 // walls 2.8 m high, five 1.2 x 1.4 m windows per storey (three south, two north; the north ones
 // with VisibleLightTransmittance 0.6), one door, true north 30 degrees west of +y.
+#include "common/scene/ifc/ifc_import.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -17,7 +19,6 @@
 #include <string>
 
 #include "common/colour/colour.h"
-#include "common/scene/ifc/ifc_import.h"
 #include "common/scene/scene.h"
 #include "tests/input_error_message.h"
 
@@ -119,8 +120,10 @@ TEST(IfcImport, WallsHaveTheirOpeningsCut) {
   // windows per storey.
   const double per_storey = 12 * 2.8 - 3 * 1.2 * 1.4;
   EXPECT_NEAR(facing_area(im, "Plaster", Vec3(0, -1, 0), 0), 2 * per_storey, 1e-6);
-  // The east wall's outer face (x = 12) less the door, 1.0 x 2.1 m, on the ground floor.
-  EXPECT_NEAR(facing_area(im, "Plaster", Vec3(1, 0, 0), 12), 2 * 4.6 * 2.8 - 1.0 * 2.1, 1e-6);
+  // At x = 12: the east walls' outer faces and the south and north walls' ends, less the
+  // door, 1.0 x 2.1 m, on the ground floor.
+  EXPECT_NEAR(facing_area(im, "Plaster", Vec3(1, 0, 0), 12), 2 * (4.6 + 2 * 0.2) * 2.8 - 1.0 * 2.1,
+              1e-6);
   // The reveals exist: faces of the openings facing up (sills) at 0.9 m above each floor.
   EXPECT_NEAR(facing_area(im, "Plaster", Vec3(0, 0, 1), 0.9), 5 * 1.2 * 0.2, 1e-6);
 }
@@ -201,8 +204,8 @@ TEST_F(IfcFiles, WrittenSceneLoadsLikeTheIfc) {
   const IfcImport im = import_ifc(kData / "two-storey-mm.ifc");
   write_imported_scene(im, dir_ / "out");
   const Scene from_obj = load_scene(dir_ / "out/scene.json");
-  const fs::path scene = write("scene.json", "{\"geometry\": \"" +
-                                                 (kData / "two-storey-mm.ifc").string() + "\"}");
+  const fs::path scene =
+      write("scene.json", "{\"geometry\": \"" + (kData / "two-storey-mm.ifc").string() + "\"}");
   const Scene from_ifc = load_scene(scene);
   EXPECT_EQ(from_obj.mesh.triangles.size(), from_ifc.mesh.triangles.size());
   ASSERT_EQ(from_obj.materials.size(), from_ifc.materials.size());
@@ -225,11 +228,11 @@ TEST_F(IfcFiles, WrittenSceneLoadsLikeTheIfc) {
 }
 
 TEST_F(IfcFiles, SceneJsonOverridesTheImport) {
-  const fs::path scene = write(
-      "scene.json", "{\"geometry\": \"" + (kData / "two-storey-mm.ifc").string() +
-                        "\", \"north\": [0, 1, 0], \"site\": {\"latitude\": 10},\n"
-                        " \"materials\": {\"Glass\": {\"transmittance\": 0.5}, \"default\": "
-                        "{\"hex\": \"#ffffff\"}}}");
+  const fs::path scene =
+      write("scene.json", "{\"geometry\": \"" + (kData / "two-storey-mm.ifc").string() +
+                              "\", \"north\": [0, 1, 0], \"site\": {\"latitude\": 10},\n"
+                              " \"materials\": {\"Glass\": {\"transmittance\": 0.5}, \"default\": "
+                              "{\"hex\": \"#ffffff\"}}}");
   const Scene s = load_scene(scene);
   EXPECT_DOUBLE_EQ(s.site.latitude, 10);
   EXPECT_NEAR(s.site.longitude, 11.33, 1e-9);  // still the file's
@@ -262,9 +265,9 @@ TEST_F(IfcFiles, ScaleOrAnotherUpWithAnIfcIsAnError) {
 }
 
 TEST_F(IfcFiles, GridPerRoomNamedAfterIt) {
-  const fs::path scene = write("scene.json", "{\"geometry\": \"" +
-                                                 (kData / "two-storey-mm.ifc").string() +
-                                                 "\", \"grids\": \"rooms\"}");
+  const fs::path scene =
+      write("scene.json", "{\"geometry\": \"" + (kData / "two-storey-mm.ifc").string() +
+                              "\", \"grids\": \"rooms\"}");
   const Scene s = load_scene(scene);
   ASSERT_EQ(s.grids.size(), 6u);
   EXPECT_EQ(s.grids[0].name, "0.01 West office");
@@ -285,14 +288,14 @@ TEST_F(IfcFiles, GridPerRoomOptionsAndRoomsFromSceneJson) {
   // y up: footprint [x, z], floor on y. An L-shaped room warns (its grid covers the rectangle).
   write("room.obj", "mtllib room.mtl\nv 0 0 0\nv 4 0 0\nv 4 0 -3\nusemtl wall\nf 1 2 3\n");
   write("room.mtl", "newmtl wall\nKd 0.5 0.5 0.5\n");
-  const Scene s = load_scene(write(
-      "scene.json",
-      "{\"geometry\": \"room.obj\",\n"
-      " \"rooms\": [{\"name\": \"A\", \"footprint\": [[0, 0], [4, 0], [4, -3], [0, -3]],\n"
-      "              \"floor_height\": 1, \"height\": 2.5},\n"
-      "            {\"name\": \"L\", \"footprint\": [[10, 0], [14, 0], [14, -2], [12, -2], "
-      "[12, -4], [10, -4]], \"floor_height\": 0, \"height\": 3}],\n"
-      " \"grids\": [{\"rooms\": true, \"height\": 0.75, \"spacing\": 1, \"border\": 0}]}"));
+  const Scene s = load_scene(
+      write("scene.json",
+            "{\"geometry\": \"room.obj\",\n"
+            " \"rooms\": [{\"name\": \"A\", \"footprint\": [[0, 0], [4, 0], [4, -3], [0, -3]],\n"
+            "              \"floor_height\": 1, \"height\": 2.5},\n"
+            "            {\"name\": \"L\", \"footprint\": [[10, 0], [14, 0], [14, -2], [12, -2], "
+            "[12, -4], [10, -4]], \"floor_height\": 0, \"height\": 3}],\n"
+            " \"grids\": [{\"rooms\": true, \"height\": 0.75, \"spacing\": 1, \"border\": 0}]}"));
   ASSERT_EQ(s.rooms.size(), 2u);
   ASSERT_EQ(s.grids.size(), 2u);
   EXPECT_EQ(s.grids[0].point_count(), 12u);  // 4 x 3 m at 1 m
@@ -308,29 +311,37 @@ TEST_F(IfcFiles, GridPerRoomOptionsAndRoomsFromSceneJson) {
 TEST_F(IfcFiles, GridPerRoomWithoutRoomsIsAnError) {
   write("room.obj", "mtllib room.mtl\nv 0 0 0\nv 4 0 0\nv 4 0 -3\nusemtl wall\nf 1 2 3\n");
   write("room.mtl", "newmtl wall\nKd 0.5 0.5 0.5\n");
-  EXPECT_EQ(test::message_of([&] {
-              load_scene(write("scene.json", "{\"geometry\": \"room.obj\",\n\"grids\": \"rooms\"}"));
-            }),
-            (dir_ / "scene.json").string() +
-                ":2: \"grids\": a grid per room needs rooms: list them under \"rooms\", or name "
-                "an IFC geometry with spaces");
+  EXPECT_EQ(
+      test::message_of([&] {
+        load_scene(write("scene.json", "{\"geometry\": \"room.obj\",\n\"grids\": \"rooms\"}"));
+      }),
+      (dir_ / "scene.json").string() +
+          ":2: \"grids\": a grid per room needs rooms: list them under \"rooms\", or name "
+          "an IFC geometry with spaces");
 }
 
 TEST_F(IfcFiles, BrokenFilesNameTheLineOrEntity) {
   const std::string f = (dir_ / "edited.ifc").string();
   // A syntax error: a record without its closing parenthesis.
-  EXPECT_EQ(test::message_of([&] { import_ifc(edited("#8=IFCSIUNIT(*,.AREAUNIT.,$,.SQUARE_METRE.);", "#8=IFCSIUNIT(*,.AREAUNIT.,$,.SQUARE_METRE.;")); }),
+  EXPECT_EQ(test::message_of([&] {
+              import_ifc(edited("#8=IFCSIUNIT(*,.AREAUNIT.,$,.SQUARE_METRE.);",
+                                "#8=IFCSIUNIT(*,.AREAUNIT.,$,.SQUARE_METRE.;"));
+            }),
             f + ":15: #8=IFCSIUNIT: ';' before its parentheses are closed (1 still open)");
   // A reference to an entity the file does not define.
-  EXPECT_EQ(test::message_of([&] { import_ifc(edited("IFCUNITASSIGNMENT((#7,", "IFCUNITASSIGNMENT((#99999,")); }),
+  EXPECT_EQ(test::message_of([&] {
+              import_ifc(edited("IFCUNITASSIGNMENT((#7,", "IFCUNITASSIGNMENT((#99999,"));
+            }),
             f + ":17: #10=IFCUNITASSIGNMENT refers to #99999, which the file does not define");
   // Another schema.
-  EXPECT_NE(test::message_of([&] { import_ifc(edited("FILE_SCHEMA(('IFC4'));", "FILE_SCHEMA(('IFC2X3'));")); })
-                .find(f + ":5: FILE_SCHEMA \"IFC2X3\" is not supported: only IFC4"),
+  EXPECT_NE(test::message_of([&] {
+              import_ifc(edited("FILE_SCHEMA(('IFC4'));", "FILE_SCHEMA(('IFC2X3'));"));
+            }).find(f + ":5: FILE_SCHEMA \"IFC2X3\" is not supported: only IFC4"),
             std::string::npos);
   // No length unit: coordinates of unknown size.
-  EXPECT_NE(test::message_of([&] { import_ifc(edited("IFCUNITASSIGNMENT((#7,", "IFCUNITASSIGNMENT((")); })
-                .find("assigns no length unit"),
+  EXPECT_NE(test::message_of([&] {
+              import_ifc(edited("IFCUNITASSIGNMENT((#7,", "IFCUNITASSIGNMENT(("));
+            }).find("assigns no length unit"),
             std::string::npos);
   // Not STEP at all.
   EXPECT_EQ(test::message_of([&] { import_ifc(write("x.ifc", "{\"json\": true}")); }),

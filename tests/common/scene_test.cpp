@@ -417,7 +417,7 @@ TEST_F(SceneTest, MissingGeometryIsNamed) {
 
 TEST_F(SceneTest, GeometryMustBeObj) {
   write("scene.json", "{\n\"geometry\": \"room.gltf\"}");
-  expect_error({"scene.json:2:", "must be an OBJ file", "room.gltf"});
+  expect_error({"scene.json:2:", "must be an OBJ (.obj) or IFC (.ifc) file", "room.gltf"});
 }
 
 TEST_F(SceneTest, ReflectanceAboveOneNamesMaterialAndChannel) {

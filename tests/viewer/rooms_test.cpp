@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/file/model_file.h"
+#include "common/scene/room_outline.h"
 #include "tests/viewer/viewer_test_support.h"
 
 namespace ca {
@@ -104,6 +105,39 @@ TEST(Rooms, RevealsLieOverTheGlassTheyFrame) {
       EXPECT_LE(c.y, hi.y + 1e-6);
     }
   }
+}
+
+}  // namespace
+}  // namespace ca
+
+namespace ca {
+namespace {
+
+// Rooms the scene names (an IFC file's spaces, scene.json "rooms"), kept in the model file's
+// report, are the viewer's rooms: over the window room's floor outline, the same patches as
+// the room found in the geometry.
+TEST(Rooms, StoredRoomsComeBeforeFoundOnes) {
+  const WindowRoom w;
+  ASSERT_EQ(w.rooms.size(), 1u);
+  const Room& found = w.rooms[0];
+  Vec2 lo(1e300), hi(-1e300);
+  for (std::uint32_t p : found.patches) {
+    if (w.m.patch_normal[p].z < 0.95 || std::abs(w.m.patch_centroid[p].z - found.floor_z) > 0.01)
+      continue;
+    for (std::uint32_t v : w.m.patch_vertices[p])
+      lo = glm::min(lo, Vec2(w.m.vertices[v])), hi = glm::max(hi, Vec2(w.m.vertices[v]));
+  }
+  RoomOutline office{"office", "ground", {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}, found.floor_z,
+                     found.height, {}};
+  RoomOutline elsewhere{"elsewhere", "", {{100, 100}, {101, 100}, {101, 101}}, 0, 2.5, {}};
+  Model m = w.m;
+  m.report_json = "{\"rooms\": " + rooms_json({office, elsewhere}) + "}";
+  const std::vector<Room> stored = find_rooms(m, seen_from_transport(w.file));
+  ASSERT_EQ(stored.size(), 2u);
+  EXPECT_EQ(stored[0].name, "office (ground, 20.0 m²)");
+  EXPECT_EQ(stored[0].patches, found.patches);
+  EXPECT_EQ(stored[1].name, "elsewhere (0.5 m²)");
+  EXPECT_TRUE(stored[1].patches.empty());
 }
 
 }  // namespace

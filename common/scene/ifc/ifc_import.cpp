@@ -23,7 +23,6 @@ std::string entity_ref(long long id) {
   return s;
 }
 
-
 // Room names become grid names ("NAME[i,j]"), so they are unique and free of '[', ']', ','.
 void name_rooms_uniquely(std::vector<RoomOutline>* rooms) {
   std::set<std::string> used;
@@ -99,7 +98,8 @@ std::string import_report_json(const IfcImport& im) {
     e["source"] = m.source;
     e["elements"] = m.elements;
     std::vector<std::string> defaults;
-    if (m.colour_defaulted) defaults.push_back("colour (grey " + format_number(kDefaultImportGrey) + ")");
+    if (m.colour_defaulted)
+      defaults.push_back("colour (grey " + format_number(kDefaultImportGrey) + ")");
     if (m.transmittance_defaulted)
       defaults.push_back("transmittance (" + format_number(kDefaultGlazingTransmittance) + ")");
     e["defaults"] = defaults;
@@ -118,9 +118,9 @@ std::string import_report_json(const IfcImport& im) {
   j["spaces"] = spaces;
   j["storeys"] = im.storeys;
   j["not_geometry"] = im.not_geometry;
-  for (const auto& [key, list] : {std::pair{"not_imported", &im.not_imported},
-                                  std::pair{"without_material", &im.without_material},
-                                  std::pair{"notes", &im.notes}}) {
+  for (const auto& [key, list] :
+       {std::pair{"not_imported", &im.not_imported},
+        std::pair{"without_material", &im.without_material}, std::pair{"notes", &im.notes}}) {
     nlohmann::ordered_json a = nlohmann::ordered_json::array();
     for (const ImportNote& n : *list) a.push_back(note_json(n));
     j[key] = a;
@@ -164,19 +164,19 @@ std::string import_report_text(const IfcImport& im) {
   site += im.longitude ? ", longitude " + format_number(*im.longitude, 8) : ", no longitude";
   site += im.elevation ? ", elevation " + format_number(*im.elevation, 6) + " m" : ", no elevation";
   line(site);
-  line("north: [" + format_number(im.north.x, 6) + ", " + format_number(im.north.y, 6) +
-       ", 0] (" + im.north_from + ")");
+  line("north: [" + format_number(im.north.x, 6) + ", " + format_number(im.north.y, 6) + ", 0] (" +
+       im.north_from + ")");
   std::vector<std::string> skipped;
   for (const auto& [cls, n] : im.not_geometry) skipped.push_back(std::to_string(n) + " " + cls);
   if (!skipped.empty()) line("not geometry (left out): " + join(skipped));
-  for (const auto& [title, list] : {std::pair{"not imported", &im.not_imported},
-                                    std::pair{"without material", &im.without_material},
-                                    std::pair{"notes", &im.notes}}) {
+  for (const auto& [title, list] :
+       {std::pair{"not imported", &im.not_imported},
+        std::pair{"without material", &im.without_material}, std::pair{"notes", &im.notes}}) {
     if (list->empty()) continue;
     line(std::string(title) + ": " + std::to_string(list->size()));
     for (const ImportNote& n : *list) {
-      line("  " + (n.entity_id ? entity_ref(n.entity_id) + " " : std::string()) +
-           n.ifc_class + (n.ifc_class.empty() ? "" : ": ") + n.what);
+      line("  " + (n.entity_id ? entity_ref(n.entity_id) + " " : std::string()) + n.ifc_class +
+           (n.ifc_class.empty() ? "" : ": ") + n.what);
     }
   }
   return s;
@@ -208,7 +208,8 @@ std::vector<std::filesystem::path> write_imported_scene(const IfcImport& im,
         out << "usemtl " << model.materials[current] << "\n";
       }
       out << "f";
-      for (std::uint32_t k = 0; k < p.count; ++k) out << " " << model.polygon_vertices[p.first + k] + 1;
+      for (std::uint32_t k = 0; k < p.count; ++k)
+        out << " " << model.polygon_vertices[p.first + k] + 1;
       out << "\n";
     }
   });

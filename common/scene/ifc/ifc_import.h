@@ -55,16 +55,16 @@ struct IfcImport {
   Vec3 north{0, 1, 0};                                   // horizontal, model (= IFC) frame
   std::string north_from;                                // where the north came from
 
-  ObjModel model;                          // polygons in metres, materials with their Kd
+  ObjModel model;                           // polygons in metres, materials with their Kd
   std::vector<ImportedMaterial> materials;  // parallel to model.materials
   std::vector<RoomOutline> rooms;           // one per IfcSpace with a footprint
 
-  std::map<std::string, int> imported;      // elements per IFC class
-  std::map<std::string, int> not_geometry;  // spaces, openings, ... per IFC class
-  std::vector<ImportNote> not_imported;     // elements without usable geometry
-  std::vector<ImportNote> without_material; // imported, grey by default
-  std::vector<ImportNote> notes;            // other things worth knowing
-  std::map<std::string, int> storeys;       // storey name -> its spaces
+  std::map<std::string, int> imported;       // elements per IFC class
+  std::map<std::string, int> not_geometry;   // spaces, openings, ... per IFC class
+  std::vector<ImportNote> not_imported;      // elements without usable geometry
+  std::vector<ImportNote> without_material;  // imported, grey by default
+  std::vector<ImportNote> notes;             // other things worth knowing
+  std::map<std::string, int> storeys;        // storey name -> its spaces
   int windows = 0, glazing_polygons = 0;
 };
 

@@ -78,7 +78,6 @@ std::string entity_ref(long long id) {
   return s;
 }
 
-
 // ---- small helpers ----
 
 std::string utf8(const std::wstring& w) {
@@ -146,22 +145,38 @@ struct LibraryMessages {
 double si_prefix_factor(const shared_ptr<IfcSIPrefix>& prefix) {
   if (!prefix) return 1;
   switch (prefix->m_enum) {
-    case IfcSIPrefix::ENUM_EXA: return 1e18;
-    case IfcSIPrefix::ENUM_PETA: return 1e15;
-    case IfcSIPrefix::ENUM_TERA: return 1e12;
-    case IfcSIPrefix::ENUM_GIGA: return 1e9;
-    case IfcSIPrefix::ENUM_MEGA: return 1e6;
-    case IfcSIPrefix::ENUM_KILO: return 1e3;
-    case IfcSIPrefix::ENUM_HECTO: return 1e2;
-    case IfcSIPrefix::ENUM_DECA: return 1e1;
-    case IfcSIPrefix::ENUM_DECI: return 1e-1;
-    case IfcSIPrefix::ENUM_CENTI: return 1e-2;
-    case IfcSIPrefix::ENUM_MILLI: return 1e-3;
-    case IfcSIPrefix::ENUM_MICRO: return 1e-6;
-    case IfcSIPrefix::ENUM_NANO: return 1e-9;
-    case IfcSIPrefix::ENUM_PICO: return 1e-12;
-    case IfcSIPrefix::ENUM_FEMTO: return 1e-15;
-    case IfcSIPrefix::ENUM_ATTO: return 1e-18;
+    case IfcSIPrefix::ENUM_EXA:
+      return 1e18;
+    case IfcSIPrefix::ENUM_PETA:
+      return 1e15;
+    case IfcSIPrefix::ENUM_TERA:
+      return 1e12;
+    case IfcSIPrefix::ENUM_GIGA:
+      return 1e9;
+    case IfcSIPrefix::ENUM_MEGA:
+      return 1e6;
+    case IfcSIPrefix::ENUM_KILO:
+      return 1e3;
+    case IfcSIPrefix::ENUM_HECTO:
+      return 1e2;
+    case IfcSIPrefix::ENUM_DECA:
+      return 1e1;
+    case IfcSIPrefix::ENUM_DECI:
+      return 1e-1;
+    case IfcSIPrefix::ENUM_CENTI:
+      return 1e-2;
+    case IfcSIPrefix::ENUM_MILLI:
+      return 1e-3;
+    case IfcSIPrefix::ENUM_MICRO:
+      return 1e-6;
+    case IfcSIPrefix::ENUM_NANO:
+      return 1e-9;
+    case IfcSIPrefix::ENUM_PICO:
+      return 1e-12;
+    case IfcSIPrefix::ENUM_FEMTO:
+      return 1e-15;
+    case IfcSIPrefix::ENUM_ATTO:
+      return 1e-18;
   }
   return 1;
 }
@@ -222,10 +237,9 @@ void read_length_unit(const shared_ptr<IfcProject>& project, const StepFile& sca
                               std::to_string(si->m_entity_id) + ")";
       } else {
         auto cb = dynamic_pointer_cast<IfcConversionBasedUnit>(unit);
-        import->length_unit = quote(text_of(cb->m_Name)) + " = " +
-                              format_number(import->metres_per_unit) +
-                              " m (IfcConversionBasedUnit #" + std::to_string(cb->m_entity_id) +
-                              ")";
+        import->length_unit =
+            quote(text_of(cb->m_Name)) + " = " + format_number(import->metres_per_unit) +
+            " m (IfcConversionBasedUnit #" + std::to_string(cb->m_entity_id) + ")";
       }
       return;
     }
@@ -274,8 +288,8 @@ void read_site_and_north(const shared_ptr<IfcProject>& project,
                        entity_ref(geo->m_TrueNorth->m_entity_id) +
                            ": TrueNorth of the model context is zero or vertical");
     import->north = glm::normalize(Vec3(x, y, 0));
-    import->north_from = "TrueNorth #" + std::to_string(geo->m_TrueNorth->m_entity_id) + " of " +
-                         entity(*geo);
+    import->north_from =
+        "TrueNorth #" + std::to_string(geo->m_TrueNorth->m_entity_id) + " of " + entity(*geo);
     return;
   }
 }
@@ -285,7 +299,7 @@ void read_site_and_north(const shared_ptr<IfcProject>& project,
 struct StyleColour {
   int style_id = 0;
   std::string name;
-  Rgb colour;          // linear reflectance (the IFC colour read as sRGB)
+  Rgb colour;               // linear reflectance (the IFC colour read as sRGB)
   double transparency = 0;  // IFC: 0 opaque, 1 transparent
 };
 
@@ -302,13 +316,14 @@ std::optional<StyleColour> colour_of(const shared_ptr<IfcSurfaceStyle>& style) {
     StyleColour out;
     out.style_id = style->m_entity_id;
     out.name = text_of(style->m_Name);
-    if (shading->m_Transparency) out.transparency = std::clamp(shading->m_Transparency->m_value, 0.0, 1.0);
+    if (shading->m_Transparency)
+      out.transparency = std::clamp(shading->m_Transparency->m_value, 0.0, 1.0);
     if (auto rendering = dynamic_pointer_cast<IfcSurfaceStyleRendering>(shading)) {
       if (auto diffuse = dynamic_pointer_cast<IfcColourRgb>(rendering->m_DiffuseColour)) {
         rgb[0] = channel(diffuse->m_Red), rgb[1] = channel(diffuse->m_Green),
         rgb[2] = channel(diffuse->m_Blue);
-      } else if (auto factor = dynamic_pointer_cast<IfcNormalisedRatioMeasure>(
-                     rendering->m_DiffuseColour)) {
+      } else if (auto factor =
+                     dynamic_pointer_cast<IfcNormalisedRatioMeasure>(rendering->m_DiffuseColour)) {
         for (double& v : rgb) v *= std::clamp(factor->m_value, 0.0, 1.0);
       }
     }
@@ -353,7 +368,8 @@ shared_ptr<IfcMaterial> material_of(const shared_ptr<IfcMaterialSelect>& select,
     return nullptr;
   };
   auto layer_set = dynamic_pointer_cast<IfcMaterialLayerSet>(select);
-  if (auto usage = dynamic_pointer_cast<IfcMaterialLayerSetUsage>(select)) layer_set = usage->m_ForLayerSet;
+  if (auto usage = dynamic_pointer_cast<IfcMaterialLayerSetUsage>(select))
+    layer_set = usage->m_ForLayerSet;
   if (layer_set)
     return first(layer_set->m_MaterialLayers, [](const auto& l) { return l->m_Material; });
   auto profile_set = dynamic_pointer_cast<IfcMaterialProfileSet>(select);
@@ -445,8 +461,15 @@ class MaterialTable {
   void count_element(std::uint32_t m) { ++import_->materials[m].elements; }
 
  private:
-  std::string unique_name(const std::string& base) {
-    std::string name = base.empty() ? "unnamed" : base;
+  // Names go into the MTL and OBJ (one line each, trimmed): no control characters, no blanks
+  // at the ends.
+  std::string unique_name(std::string base) {
+    for (char& c : base)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+    base.erase(0, base.find_first_not_of(' '));
+    base.erase(base.find_last_not_of(' ') + 1);
+    if (base.empty()) base = "unnamed";
+    std::string name = base;
     for (int k = 2; used_.count(name); ++k) name = base + " (" + std::to_string(k) + ")";
     used_.insert(name);
     return name;
@@ -588,9 +611,9 @@ class ElementImporter {
       for (const shared_ptr<ItemShapeData>& item : rep->m_vec_item_data) {
         ItemPolygons polygons;
         for (const auto& ms : item->m_meshsets) collect_polygons(*ms, m, &polygons);
-        for (const auto& ms : item->m_meshsets_open)
-          collect_polygons(*ms, m, &polygons);
-        if (!polygons.polygons.empty()) items.push_back({std::move(polygons), item_style(*item, model_)});
+        for (const auto& ms : item->m_meshsets_open) collect_polygons(*ms, m, &polygons);
+        if (!polygons.polygons.empty())
+          items.push_back({std::move(polygons), item_style(*item, model_)});
       }
     }
     if (auto space = dynamic_pointer_cast<IfcSpace>(product)) return add_space(space, items);
@@ -618,11 +641,13 @@ class ElementImporter {
     if (window) ++import_->windows;
     int parts = 0;
     const shared_ptr<IfcMaterial> material = material_of(product, &parts);
-    const std::optional<StyleColour> material_colour = material ? colour_of(material) : std::nullopt;
+    const std::optional<StyleColour> material_colour =
+        material ? colour_of(material) : std::nullopt;
     if (material && parts > 1)
-      import_->notes.push_back({id, cls, "has " + std::to_string(parts) + " materials (layers or " +
-                                             "a list); its surfaces take the first, " +
-                                             quote(text_of(material->m_Name))});
+      import_->notes.push_back({id, cls,
+                                "has " + std::to_string(parts) + " materials (layers or " +
+                                    "a list); its surfaces take the first, " +
+                                    quote(text_of(material->m_Name))});
     const std::optional<double> tau = light_transmittance(product);
     bool any_transparent = false;
     for (const auto& [polygons, style] : items) {
@@ -669,9 +694,10 @@ class ElementImporter {
       for (const std::vector<Vec3>& polygon : polygons.polygons) add_polygon(polygon, mi, id);
       if (glazing) import_->glazing_polygons += static_cast<int>(polygons.polygons.size());
     }
-    if (!material && std::none_of(items.begin(), items.end(), [](const auto& i) { return i.second.has_value(); }))
-      import_->without_material.push_back({id, cls, "no material and no surface style: grey " +
-                                                        format_number(kDefaultImportGrey)});
+    if (!material && std::none_of(items.begin(), items.end(),
+                                  [](const auto& i) { return i.second.has_value(); }))
+      import_->without_material.push_back(
+          {id, cls, "no material and no surface style: grey " + format_number(kDefaultImportGrey)});
   }
 
   void add_polygon(const std::vector<Vec3>& polygon, std::uint32_t material, int id) {
@@ -697,7 +723,8 @@ class ElementImporter {
       all.insert(all.end(), polygons.polygons.begin(), polygons.polygons.end());
     std::optional<RoomOutline> room = room_of(all);
     if (!room) {
-      import_->not_imported.push_back({id, "IfcSpace", "no closed floor outline in its geometry; not a room"});
+      import_->not_imported.push_back(
+          {id, "IfcSpace", "no closed floor outline in its geometry; not a room"});
       return;
     }
     const std::string name = text_of(space->m_Name), long_name = text_of(space->m_LongName);
@@ -732,8 +759,9 @@ void read_ifc_entities(const StepFile& scan, std::string text, IfcImport* import
   for (const auto& [id, e] : model->getMapIfcEntities())
     if (auto site = dynamic_pointer_cast<IfcSite>(e)) sites.push_back(site);
   if (!project) {
-    throw InputError(FileLoc{scan.file}, "the file has no IfcProject (or the library could not "
-                                         "read it); an IFC model needs one");
+    throw InputError(FileLoc{scan.file},
+                     "the file has no IfcProject (or the library could not "
+                     "read it); an IFC model needs one");
   }
   read_length_unit(project, scan, import);
   read_site_and_north(project, sites, scan, import);

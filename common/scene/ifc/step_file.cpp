@@ -22,13 +22,13 @@ std::string entity_ref(long long id) {
   return s;
 }
 
-
 // A cursor over the text that counts lines and skips blanks and /* comments */.
 class Cursor {
  public:
   Cursor(std::string file, std::string_view text) : file_(std::move(file)), text_(text) {}
 
   int line() const { return line_; }
+  int next_line() { return skip_blanks(), line_; }  // of what comes next
   bool at_end() { return skip_blanks(), pos_ >= text_.size(); }
   char peek() { return skip_blanks(), pos_ < text_.size() ? text_[pos_] : '\0'; }
 
@@ -42,9 +42,8 @@ class Cursor {
   std::string word() {
     skip_blanks();
     std::string w;
-    while (pos_ < text_.size() &&
-           (std::isalnum(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '_' ||
-            text_[pos_] == '-'))
+    while (pos_ < text_.size() && (std::isalnum(static_cast<unsigned char>(text_[pos_])) ||
+                                   text_[pos_] == '_' || text_[pos_] == '-'))
       w += static_cast<char>(std::toupper(static_cast<unsigned char>(take())));
     return w;
   }
@@ -168,7 +167,7 @@ void read_header(Cursor& c, StepFile* step) {
   c.expect(';', "after HEADER");
   int schema_line = 0;
   while (true) {
-    const int at = c.line();
+    const int at = c.next_line();
     const std::string name = c.word();
     if (name.empty()) c.fail(at, "expected a header entry or ENDSEC, got " + c.shown_next());
     if (name == "ENDSEC") break;
@@ -196,7 +195,7 @@ void read_data(Cursor& c, StepFile* step, std::vector<std::pair<int, Cursor::Arg
   if (c.word() != "DATA") c.fail(c.line(), "expected the DATA section after the header");
   c.expect(';', "after DATA");
   while (true) {
-    const int at = c.line();
+    const int at = c.next_line();
     if (c.peek() != '#') {
       const std::string w = c.word();
       if (w == "ENDSEC") break;
@@ -221,8 +220,8 @@ void read_data(Cursor& c, StepFile* step, std::vector<std::pair<int, Cursor::Arg
     c.expect(';', "after " + what + "=" + record.type + "(...)");
     const auto [it, fresh] = step->records.emplace(static_cast<int>(id), record);
     if (!fresh) {
-      c.fail(at, what + " is defined twice (first at line " + std::to_string(it->second.line) +
-                     ")");
+      c.fail(at,
+             what + " is defined twice (first at line " + std::to_string(it->second.line) + ")");
     }
     refs->push_back({static_cast<int>(id), std::move(args)});
   }
@@ -243,8 +242,8 @@ StepFile scan_step_file(const std::filesystem::path& file, std::string_view text
     for (const auto& [target, line] : args.references) {
       if (target > 2'000'000'000 || !step.records.count(static_cast<int>(target))) {
         const StepFile::Record& r = step.records.at(id);
-        c.fail(line, entity_ref(id) + "=" + r.type + " refers to #" +
-                         std::to_string(target) + ", which the file does not define");
+        c.fail(line, entity_ref(id) + "=" + r.type + " refers to #" + std::to_string(target) +
+                         ", which the file does not define");
       }
     }
   }
