@@ -127,8 +127,8 @@ TEST(Rooms, StoredRoomsComeBeforeFoundOnes) {
     for (std::uint32_t v : w.m.patch_vertices[p])
       lo = glm::min(lo, Vec2(w.m.vertices[v])), hi = glm::max(hi, Vec2(w.m.vertices[v]));
   }
-  RoomOutline office{"office", "ground", {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}, found.floor_z,
-                     found.height, {}};
+  RoomOutline office{"office",      "ground",     {lo, {hi.x, lo.y}, hi, {lo.x, hi.y}},
+                     found.floor_z, found.height, {}};
   RoomOutline elsewhere{"elsewhere", "", {{100, 100}, {101, 100}, {101, 101}}, 0, 2.5, {}};
   Model m = w.m;
   m.report_json = "{\"rooms\": " + rooms_json({office, elsewhere}) + "}";
