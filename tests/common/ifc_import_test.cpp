@@ -96,6 +96,7 @@ TEST(IfcImport, TwoStoreyBuildingHasItsElementsSpacesAndWindows) {
   EXPECT_EQ(im.imported.at("IfcWindow"), 10);
   EXPECT_EQ(im.imported.at("IfcDoor"), 1);
   EXPECT_EQ(im.windows, 10);
+  EXPECT_EQ(im.openings, 11);  // 10 windows and the door
   ASSERT_EQ(im.rooms.size(), 6u);
   EXPECT_EQ(im.storeys.size(), 2u);
   EXPECT_EQ(im.storeys.at("Storey 0"), 3);

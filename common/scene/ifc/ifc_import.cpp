@@ -86,6 +86,7 @@ std::string import_report_json(const IfcImport& im) {
   j["north_from"] = im.north_from;
   j["imported"] = im.imported;
   j["polygons"] = im.model.polygons.size();
+  j["openings"] = im.openings;
   j["windows"] = im.windows;
   j["glazing_polygons"] = im.glazing_polygons;
   nlohmann::ordered_json materials = nlohmann::ordered_json::array();
@@ -135,7 +136,7 @@ std::string import_report_text(const IfcImport& im) {
   std::vector<std::string> counts;
   for (const auto& [cls, n] : im.imported) counts.push_back(std::to_string(n) + " " + cls);
   line("imported: " + join(counts) + " (" + std::to_string(im.model.polygons.size()) +
-       " polygons)");
+       " polygons; " + std::to_string(im.openings) + " openings cut)");
   line("materials: " + std::to_string(im.materials.size()));
   for (const ImportedMaterial& m : im.materials) {
     std::string t = "  " + quote(m.name) + ": ";

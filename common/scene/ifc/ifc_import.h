@@ -66,6 +66,7 @@ struct IfcImport {
   std::vector<ImportNote> notes;             // other things worth knowing
   std::map<std::string, int> storeys;        // storey name -> its spaces
   int windows = 0, glazing_polygons = 0;
+  int openings = 0;  // IfcRelVoidsElement: openings the library cut from their elements
 };
 
 // Reads an IFC4 file. Throws InputError "file:line: what" (or the entity id) for a file that

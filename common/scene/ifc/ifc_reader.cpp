@@ -40,6 +40,7 @@
 #include <ifcpp/IFC4/include/IfcRelAssociatesMaterial.h>
 #include <ifcpp/IFC4/include/IfcRelDefinesByProperties.h>
 #include <ifcpp/IFC4/include/IfcRelDefinesByType.h>
+#include <ifcpp/IFC4/include/IfcRelVoidsElement.h>
 #include <ifcpp/IFC4/include/IfcSIPrefix.h>
 #include <ifcpp/IFC4/include/IfcSIUnit.h>
 #include <ifcpp/IFC4/include/IfcSIUnitName.h>
@@ -588,6 +589,15 @@ std::string storey_of(const shared_ptr<IfcObjectDefinition>& object, int depth =
   return {};
 }
 
+// The library's converter with the one member its constructor leaves uninitialised (the last
+// progress reported, read by convertGeometry) set.
+class Converter : public GeometryConverter {
+ public:
+  explicit Converter(shared_ptr<BuildingModel>& model) : GeometryConverter(model) {
+    m_recent_progress = 0;
+  }
+};
+
 // ---- the elements ----
 
 bool is_not_geometry(const shared_ptr<IfcProduct>& p) {
@@ -766,8 +776,11 @@ void read_ifc_entities(const StepFile& scan, std::string text, IfcImport* import
   read_length_unit(project, scan, import);
   read_site_and_north(project, sites, scan, import);
 
+  for (const auto& [id, e] : model->getMapIfcEntities())
+    if (dynamic_pointer_cast<IfcRelVoidsElement>(e)) ++import->openings;
+
   model->getUnitConverter()->setLengthInMeterFactor(import->metres_per_unit);
-  GeometryConverter converter(model);
+  Converter converter(model);
   converter.setMessageCallBack(&messages, &LibraryMessages::receive);
   converter.convertGeometry();
 
