@@ -417,7 +417,8 @@ TEST_F(SceneTest, MissingGeometryIsNamed) {
 
 TEST_F(SceneTest, GeometryMustBeObj) {
   write("scene.json", "{\n\"geometry\": \"room.fbx\"}");
-  expect_error({"scene.json:2:", "must be an OBJ", "room.fbx"});
+  expect_error({"scene.json:2:", "must be an OBJ (.obj), glTF (.gltf, .glb) or IFC (.ifc) file",
+                "room.fbx"});
 }
 
 TEST_F(SceneTest, ReflectanceAboveOneNamesMaterialAndChannel) {
