@@ -29,3 +29,14 @@ ca_fuzz_target(calibration_points
   ${PROJECT_SOURCE_DIR}/viewer/projector_calibration.cpp
   ${PROJECT_SOURCE_DIR}/viewer/projector_compensation.cpp
   ${PROJECT_SOURCE_DIR}/viewer/camera.cpp)
+# The script runs on a headless ViewerSession: the viewer library, and the model it opens
+# (fuzz/corpus/model_file/furnace-draft.h5).
+ca_fuzz_target(viewer_script)
+set(viewer_script_targets replay-viewer_script)
+if(CA_FUZZ)
+  list(APPEND viewer_script_targets fuzz-viewer_script)
+endif()
+foreach(t IN LISTS viewer_script_targets)
+  target_link_libraries(${t} PRIVATE ca_viewer)
+  target_compile_definitions(${t} PRIVATE CA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

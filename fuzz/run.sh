@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
 targets=("$@")
-((${#targets[@]})) || targets=(obj scene variant model_file projector_calibration calibration_points)
+((${#targets[@]})) || targets=(obj scene variant model_file projector_calibration calibration_points viewer_script)
 launcher=()
 [ -n "${CCACHE_DIR:-}" ] && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCA_FUZZ=ON -DCA_BUILD_BENCH=OFF \
@@ -21,10 +21,15 @@ for t in "${targets[@]}"; do
   mkdir -p "$corpus" "fuzz/crashes/$t"
   cp -n fuzz/corpus/"$t"/* "$corpus"/ 2> /dev/null || true
   echo "== fuzz-$t for $seconds s"
+  log=build-fuzz/fuzz-$t.log
   if ! ASAN_OPTIONS=detect_leaks=0 build-fuzz/fuzz/fuzz-"$t" "$corpus" -max_total_time="$seconds" \
       -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="fuzz/crashes/$t/" \
-      -print_final_stats=1 2>&1 | tail -n 25; then
+      -print_final_stats=1 > "$log" 2>&1; then
     status=1
   fi
+  tail -n 25 "$log"
+  # The last status line (executions, cov:, corp:) and the corpus kept.
+  grep -E '^#[0-9]+' "$log" | tail -n 1
+  echo "corpus: $(find "$corpus" -type f | wc -l) inputs in $corpus (full log: $log)"
 done
 exit $status

@@ -181,6 +181,68 @@ void get_result(Reader& r, FormFactorRow* row) {
   row->back_hits = r.get<std::uint32_t>();
 }
 
+void put_result(Bytes& b, const SymbolicSum& sum) {
+  b.put<std::uint64_t>(sum.size());
+  for (const SymbolicTerm& t : sum) {
+    b.put(t.light);
+    b.put(t.monomial.key());
+    for (double c : t.coefficient) b.put(c);
+  }
+}
+
+void get_result(Reader& r, SymbolicSum* sum) {
+  sum->resize(r.count(36));
+  for (SymbolicTerm& t : *sum) {
+    t.light = r.get<std::uint32_t>();
+    t.monomial = Monomial::from_key(r.get<std::uint64_t>());
+    for (double& c : t.coefficient) c = r.get<double>();
+  }
+}
+
+std::string encode_bounce(const ExchangeBounce& bounce) {
+  Bytes b;
+  b.put(bounce.energy);
+  b.put(bounce.total);
+  b.put(bounce.pruned_energy);
+  b.put(bounce.terms_pruned);
+  b.put(bounce.terms_over_degree);
+  for (const auto* sums : {&bounce.patches, &bounce.sensors}) {
+    b.put<std::uint64_t>(sums->size());
+    for (const SymbolicSum& sum : *sums) put_result(b, sum);
+  }
+  for (const auto* totals : {&bounce.patch_totals, &bounce.sensor_totals}) {
+    b.put<std::uint64_t>(totals->size());
+    for (double t : *totals) b.put(t);
+  }
+  return std::move(b.text());
+}
+
+bool decode_bounce(const std::string& payload, std::size_t patches, std::size_t sensors,
+                   ExchangeBounce* out) {
+  Reader r(payload);
+  ExchangeBounce bounce;
+  bounce.energy = r.get<double>();
+  bounce.total = r.get<double>();
+  bounce.pruned_energy = r.get<double>();
+  bounce.terms_pruned = r.get<std::uint64_t>();
+  bounce.terms_over_degree = r.get<std::uint64_t>();
+  for (auto [sums, count] : {std::pair{&bounce.patches, patches}, {&bounce.sensors, sensors}}) {
+    if (r.get<std::uint64_t>() != count || !r.ok()) return false;
+    sums->resize(count);
+    for (SymbolicSum& sum : *sums) {
+      get_result(r, &sum);
+      if (!r.ok()) return false;
+    }
+  }
+  for (auto* totals : {&bounce.patch_totals, &bounce.sensor_totals}) {
+    totals->resize(r.count(8));
+    for (double& t : *totals) t = r.get<double>();
+  }
+  if (!r.ok() || !r.at_end()) return false;
+  *out = std::move(bounce);
+  return true;
+}
+
 template <class T>
 std::string encode(const std::vector<T>& results) {
   Bytes b;
@@ -328,6 +390,20 @@ BlockState Checkpoint::load(const std::string& stage, std::size_t first, std::si
   const BlockState state = load_bytes(stage, first, end, &payload);
   if (state != BlockState::Loaded) return state;
   return decode(payload, end - first, out) ? BlockState::Loaded : BlockState::Damaged;
+}
+
+BlockState Checkpoint::load(const std::string& stage, std::size_t first, std::size_t end,
+                            std::size_t sensors, ExchangeBounce* out) const {
+  std::string payload;
+  const BlockState state = load_bytes(stage, first, end, &payload);
+  if (state != BlockState::Loaded) return state;
+  return decode_bounce(payload, end - first, sensors, out) ? BlockState::Loaded
+                                                           : BlockState::Damaged;
+}
+
+void Checkpoint::save(const std::string& stage, std::size_t first,
+                      const ExchangeBounce& bounce) const {
+  save_bytes(stage, first, first + bounce.patches.size(), encode_bounce(bounce));
 }
 
 void Checkpoint::save(const std::string& stage, std::size_t first,

@@ -2,11 +2,11 @@
 // (docs/distributed.md, "Checkpoints"). A checkpoint is a folder: checkpoint.json names the
 // inputs (the scene files' hash and the settings) and their digest; each block file holds
 // the results of a contiguous range of receivers for one stage (direct light, form-factor
-// rows), with the digest, the range and a checksum. Blocks are written atomically
-// (common/file/atomic_write.h) the moment they are complete, so a SIGKILL loses at most the
-// blocks being computed; a block that does not match (damaged, other inputs, other range) is
-// computed again. Block files are host-endian: a checkpoint is resumed on the machine type
-// that wrote it.
+// rows, each bounce of the symbolic exchange), with the digest, the range and a checksum. Blocks
+// are written atomically (common/file/atomic_write.h) the moment they are complete, so a SIGKILL
+// loses at most the blocks being computed; a block that does not match (damaged, other inputs,
+// other range) is computed again. Block files are host-endian: a checkpoint is resumed on the
+// machine type that wrote it.
 #pragma once
 
 #include <cstddef>
@@ -17,6 +17,7 @@
 
 #include "precompute/direct_light.h"
 #include "precompute/form_factors.h"
+#include "precompute/symbolic_exchange.h"
 
 namespace ca {
 
@@ -52,11 +53,15 @@ class Checkpoint {
                   std::vector<ReceiverDirectLight>* out) const;
   BlockState load(const std::string& stage, std::size_t first, std::size_t end,
                   std::vector<FormFactorRow>* out) const;
+  // A bounce of the exchange: the sums of patches [first, end) and of `sensors` sensors.
+  BlockState load(const std::string& stage, std::size_t first, std::size_t end, std::size_t sensors,
+                  ExchangeBounce* out) const;
   // Writes a block atomically. Thread-safe. InputError naming the file when it cannot.
   void save(const std::string& stage, std::size_t first,
             const std::vector<ReceiverDirectLight>& results) const;
   void save(const std::string& stage, std::size_t first,
             const std::vector<FormFactorRow>& results) const;
+  void save(const std::string& stage, std::size_t first, const ExchangeBounce& bounce) const;
 
   // Removes checkpoint.json, every block file and leftover temporary, then DIR if empty: the
   // output file is complete and the checkpoint has served.

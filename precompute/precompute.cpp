@@ -828,6 +828,38 @@ bool all_bounces_exact(const PrecomputeSettings& settings) {
   return !settings.auto_bounces && settings.exact_bounces >= settings.bounces;
 }
 
+// The checkpoint's side of the exchange: bounce d of this rank's share is one block (its
+// patches and sensors), kept the moment the bounce is complete (nothing without a
+// checkpoint). A stop signal ends the run after a bounce.
+class CheckpointBounces : public BounceKeeper {
+ public:
+  explicit CheckpointBounces(const Pipeline& pl) : pl_(pl) {}
+  bool load(int bounce, std::size_t patches, std::size_t sensors,
+            ExchangeBounce* out) const override {
+    const std::size_t first = pl_.share.first_patch();
+    const BlockState state =
+        pl_.checkpoint.load(stage(bounce), first, first + patches, sensors, out);
+    if (state == BlockState::Damaged && pl_.log)
+      *pl_.log << "checkpoint: "
+               << pl_.checkpoint.block_path(stage(bounce), first, first + patches).string()
+               << " is damaged or of other inputs; computing it again\n";
+    return state == BlockState::Loaded;
+  }
+  void save(int bounce, const ExchangeBounce& kept) const override {
+    pl_.checkpoint.save(stage(bounce), pl_.share.first_patch(), kept);
+  }
+  void after_bounce() const override { throw_if_stop_requested(); }
+
+ private:
+  // "bounce-2-sensors-0-2": the sensors are part of the share, as the patches are.
+  std::string stage(int bounce) const {
+    return "bounce-" + std::to_string(bounce) + "-sensors-" +
+           std::to_string(pl_.share.first_sensor()) + "-" +
+           std::to_string(pl_.share.first_sensor() + pl_.share.sensors());
+  }
+  const Pipeline& pl_;
+};
+
 ExchangeResult exchange(const Pipeline& pl, const ExchangeInput& ex, MpiExchangePeers* peers) {
   const PrecomputeSettings& settings = pl.settings;
   ExchangeSettings exchange_settings;
@@ -836,9 +868,10 @@ ExchangeResult exchange(const Pipeline& pl, const ExchangeInput& ex, MpiExchange
   exchange_settings.auto_depth = settings.auto_bounces;
   exchange_settings.tolerance = settings.tolerance;
   exchange_settings.threads = settings.threads;
+  const CheckpointBounces keeper(pl);
   return run_exchange(ex, exchange_settings, pl.log,
                       {static_cast<std::uint32_t>(pl.share.first_patch()),
-                       static_cast<std::uint32_t>(pl.mesh.size()), peers});
+                       static_cast<std::uint32_t>(pl.mesh.size()), peers, &keeper});
 }
 
 // Numbers the monomials and lights (the same on every rank) and writes the receivers'
@@ -1105,7 +1138,8 @@ PrecomputeResult run_pipeline(const Scene& input_scene, const PrecomputeSettings
   stages.start();
   const RowResults rows = compute_form_factors(pl, rays);
   stages.stop("form_factors");
-  // Past here nothing is kept: a stop signal now ends the run before the exchange.
+  // A stop signal now ends the run before the exchange; the exchange keeps each bounce and
+  // stops after one; past it nothing is kept and the run goes on to the file.
   throw_if_stop_requested();
 
   stages.start();

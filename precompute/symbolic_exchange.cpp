@@ -103,6 +103,7 @@ class GroupTotals {
   GroupTotals(std::size_t receivers, std::uint32_t groups)
       : groups_(std::max<std::uint32_t>(groups, 1)), totals_(receivers * groups_, 0.0) {}
   double* of(std::size_t receiver) { return &totals_[receiver * groups_]; }
+  std::vector<double>& values() { return totals_; }  // receiver-major
   double sum(std::size_t receiver) const {
     double s = 0;
     for (std::uint32_t g = 0; g < groups_; ++g) s += totals_[receiver * groups_ + g];
@@ -235,6 +236,28 @@ std::vector<double> all_values(ExchangePeers* peers, std::vector<double> local) 
   return peers ? peers->gather_all(local) : local;
 }
 
+// The bounces 1..n an earlier run kept, n the same on every rank: the most that every rank
+// has, each bounce matching this run's receivers.
+std::vector<ExchangeBounce> kept_bounces(const ExchangeSettings& settings,
+                                         const ExchangeRange& range, std::size_t n_patches,
+                                         std::size_t n_sensors, std::size_t groups) {
+  std::vector<ExchangeBounce> kept;
+  if (!range.keeper) return kept;
+  for (int d = 1; d <= settings.max_bounces; ++d) {
+    ExchangeBounce b;
+    if (!range.keeper->load(d, n_patches, n_sensors, &b) ||
+        b.patch_totals.size() != n_patches * groups || b.sensor_totals.size() != n_sensors * groups)
+      break;
+    kept.push_back(std::move(b));
+  }
+  if (range.peers) {
+    double common = static_cast<double>(kept.size());
+    for (double n : range.peers->gather_all({common})) common = std::min(common, n);
+    kept.resize(static_cast<std::size_t>(common));
+  }
+  return kept;
+}
+
 }  // namespace
 
 ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,
@@ -294,61 +317,83 @@ ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& 
   double pruned_energy = 0;
 
   const std::size_t receivers = n_patches + n_sensors;
+  std::vector<ExchangeBounce> resume = kept_bounces(settings, range, n_patches, n_sensors,
+                                                    std::max<std::uint32_t>(input.light_groups, 1));
+  const int resumed = static_cast<int>(resume.size());
+  if (progress && resumed > 0)
+    *progress << "exchange: bounces 1.." << resumed << " from the checkpoint\n";
   std::vector<ReceiverOutcome> outcomes(receivers);
   std::vector<double> per_patch(3 * n_patches);
   for (int d = 1; d <= settings.max_bounces; ++d) {
-    if (range.peers) range.peers->fetch(previous, &remote);
-    point_lookup(previous);
-    std::vector<SymbolicSum> next(n_patches);
-    std::fill(outcomes.begin(), outcomes.end(), ReceiverOutcome{});
-    parallel_for(receivers, settings.threads, 64, [&](std::size_t begin, std::size_t end) {
-      TermTable table;
-      for (std::size_t r = begin; r < end; ++r) {
-        ReceiverOutcome& o = outcomes[r];
-        if (r < n_patches) {
-          next[r] = gather(input.patch_rows[r], lookup, input.reflectors, &table, &o.over_degree);
-          prune(&next[r], patch_bound.of(r), settings.tolerance, input, &o);
-        } else {
-          const std::size_t s = r - n_patches;
-          SymbolicSum sum =
-              gather(input.sensor_rows[s], lookup, input.reflectors, &table, &o.over_degree);
-          prune(&sum, sensor_bound.of(s), settings.tolerance, input, &o);
-          result.sensors[s].push_back(std::move(sum));
+    ExchangeBounce b;
+    if (d <= resumed) {
+      b = std::move(resume[static_cast<std::size_t>(d - 1)]);
+      patch_bound.values() = b.patch_totals;
+      sensor_bound.values() = b.sensor_totals;
+    } else {
+      if (range.peers) range.peers->fetch(previous, &remote);
+      point_lookup(previous);
+      b.patches.resize(n_patches);
+      b.sensors.resize(n_sensors);
+      std::fill(outcomes.begin(), outcomes.end(), ReceiverOutcome{});
+      parallel_for(receivers, settings.threads, 64, [&](std::size_t begin, std::size_t end) {
+        TermTable table;
+        for (std::size_t r = begin; r < end; ++r) {
+          ReceiverOutcome& o = outcomes[r];
+          if (r < n_patches) {
+            SymbolicSum& sum = b.patches[r];
+            sum = gather(input.patch_rows[r], lookup, input.reflectors, &table, &o.over_degree);
+            prune(&sum, patch_bound.of(r), settings.tolerance, input, &o);
+          } else {
+            const std::size_t s = r - n_patches;
+            SymbolicSum& sum = b.sensors[s];
+            sum = gather(input.sensor_rows[s], lookup, input.reflectors, &table, &o.over_degree);
+            prune(&sum, sensor_bound.of(s), settings.tolerance, input, &o);
+          }
         }
+      });
+      b.patch_totals = patch_bound.values();
+      b.sensor_totals = sensor_bound.values();
+      for (std::size_t i = 0; i < n_patches; ++i) {
+        per_patch[3 * i] = input.patch_area[i] * outcomes[i].kept_bound;
+        per_patch[3 * i + 1] = input.patch_area[i] * patch_bound.sum(i);
+        per_patch[3 * i + 2] = input.patch_area[i] * outcomes[i].pruned_bound;
       }
-    });
-    for (std::size_t i = 0; i < n_patches; ++i) {
-      per_patch[3 * i] = input.patch_area[i] * outcomes[i].kept_bound;
-      per_patch[3 * i + 1] = input.patch_area[i] * patch_bound.sum(i);
-      per_patch[3 * i + 2] = input.patch_area[i] * outcomes[i].pruned_bound;
+      const std::vector<double> all = all_values(range.peers, per_patch);
+      b.pruned_energy = pruned_energy;
+      for (std::size_t k = 0; k + 2 < all.size(); k += 3) {
+        b.energy += all[k];
+        b.total += all[k + 1];
+        b.pruned_energy += all[k + 2];
+      }
+      std::uint64_t pruned = 0, over_degree = 0;
+      for (const ReceiverOutcome& o : outcomes) {
+        pruned += o.pruned;
+        over_degree += o.over_degree;
+      }
+      b.terms_pruned = range.peers ? range.peers->sum(pruned) : pruned;
+      b.terms_over_degree = range.peers ? range.peers->sum(over_degree) : over_degree;
+      if (range.keeper) range.keeper->save(d, b);
     }
-    const std::vector<double> all = all_values(range.peers, per_patch);
-    double energy = 0, total = 0;
-    for (std::size_t k = 0; k + 2 < all.size(); k += 3) {
-      energy += all[k];
-      total += all[k + 1];
-      pruned_energy += all[k + 2];
-    }
-    total_energy = total;
-    std::uint64_t pruned = 0, over_degree = 0;
-    for (const ReceiverOutcome& o : outcomes) {
-      pruned += o.pruned;
-      over_degree += o.over_degree;
-    }
-    stats.terms_pruned += range.peers ? range.peers->sum(pruned) : pruned;
-    stats.terms_over_degree += range.peers ? range.peers->sum(over_degree) : over_degree;
-    for (std::size_t i = 0; i < n_patches; ++i) result.patches[i].push_back(next[i]);
-    previous = std::move(next);
+    pruned_energy = b.pruned_energy;
+    total_energy = b.total;
+    stats.terms_pruned += b.terms_pruned;
+    stats.terms_over_degree += b.terms_over_degree;
+    for (std::size_t i = 0; i < n_patches; ++i) result.patches[i].push_back(b.patches[i]);
+    for (std::size_t s = 0; s < n_sensors; ++s)
+      result.sensors[s].push_back(std::move(b.sensors[s]));
+    previous = std::move(b.patches);
     stats.bounces = d;
-    const double relative = energy0 > 0 ? energy / energy0 : 0.0;
+    const double relative = energy0 > 0 ? b.energy / energy0 : 0.0;
     stats.bounce_energy.push_back(relative);
-    if (progress) {
+    if (progress && d > resumed) {
       char line[160];
       std::snprintf(line, sizeof line, "bounce %d: energy bound %.3g of direct, %.3g of total\n", d,
-                    relative, total > 0 ? energy / total : 0.0);
+                    relative, b.total > 0 ? b.energy / b.total : 0.0);
       *progress << line << std::flush;
     }
-    if (settings.auto_depth && (total <= 0 || energy / total < settings.tolerance)) break;
+    if (settings.auto_depth && (b.total <= 0 || b.energy / b.total < settings.tolerance)) break;
+    if (range.keeper && d > resumed) range.keeper->after_bounce();
   }
 
   stats.pruned_fraction = total_energy > 0 ? pruned_energy / total_energy : 0.0;

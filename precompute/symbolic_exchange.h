@@ -119,6 +119,35 @@ class ExchangePeers {
   virtual std::uint64_t sum(std::uint64_t local) = 0;
 };
 
+// A completed bounce d as a checkpoint keeps it: the sums of this run's receivers and the
+// totals over all ranks that the statistics continue from.
+struct ExchangeBounce {
+  std::vector<SymbolicSum> patches;  // this range's patches, in order
+  std::vector<SymbolicSum> sensors;  // this run's sensors
+  // Each receiver's running typical totals per light group after the bounce (what prune()
+  // compares with; they count the pruned terms too), patches then sensors.
+  std::vector<double> patch_totals, sensor_totals;
+  double energy = 0;         // area-weighted bound of the bounce
+  double total = 0;          // area-weighted bound of all light at the receivers
+  double pruned_energy = 0;  // pruned in this bounce
+  std::uint64_t terms_pruned = 0, terms_over_degree = 0;
+};
+
+// Where run_exchange keeps each bounce the moment it is complete and finds the bounces an
+// earlier run of the same inputs kept (precompute/checkpoint.h), so that a run killed in the
+// exchange resumes after its last complete bounce.
+class BounceKeeper {
+ public:
+  virtual ~BounceKeeper() = default;
+  // Bounce d (1-based) as kept, with `patches` and `sensors` receivers; false if it is not
+  // kept or does not match.
+  virtual bool load(int bounce, std::size_t patches, std::size_t sensors,
+                    ExchangeBounce* out) const = 0;
+  virtual void save(int bounce, const ExchangeBounce& kept) const = 0;
+  // Called after each bounce is kept: may end the run (a stop signal).
+  virtual void after_bounce() const {}
+};
+
 // Which receivers this run holds. The input then has the range's patches (patch_direct,
 // patch_rows, patch_area: count entries, entry k = patch first_patch + k), its own sensors,
 // and reflectors for all total_patches. The statistics are formed from the per-patch values
@@ -127,6 +156,9 @@ struct ExchangeRange {
   std::uint32_t first_patch = 0;
   std::uint32_t total_patches = 0;
   ExchangePeers* peers = nullptr;  // null: this process holds every patch
+  // Keeps the bounces (may be null). With peers, every rank resumes after the last bounce
+  // that all ranks kept.
+  const BounceKeeper* keeper = nullptr;
 };
 
 ExchangeResult run_exchange(const ExchangeInput& input, const ExchangeSettings& settings,

@@ -103,6 +103,13 @@ add_test(NAME ca_precompute_checkpoint.KilledRunsResumeToTheSameFile
           ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
           ${PROJECT_BINARY_DIR}/test-output/checkpoint-single)
 set_tests_properties(ca_precompute_checkpoint.KilledRunsResumeToTheSameFile PROPERTIES TIMEOUT 240)
+add_test(NAME ca_precompute_checkpoint.KilledInTheBouncesResumesToTheSameFile
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/checkpoint_test.sh bounces
+          ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:ca-precompute> ${CA_H5DIFF}
+          ${PROJECT_SOURCE_DIR}/examples/window-room/scene.json
+          ${PROJECT_BINARY_DIR}/test-output/checkpoint-bounces)
+set_tests_properties(ca_precompute_checkpoint.KilledInTheBouncesResumesToTheSameFile PROPERTIES
+  TIMEOUT 240)
 add_test(NAME ca_precompute_checkpoint.KilledRankResumesToTheSameFile
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/precompute/checkpoint_test.sh rank
           ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:ca-precompute> ${CA_H5DIFF}
@@ -153,6 +160,7 @@ add_executable(viewer_tests
   viewer/display_model_test.cpp
   viewer/perceived_view_test.cpp
   viewer/window_view_test.cpp
+  viewer/script_test.cpp
   viewer/projector_radiometry_cli_test.cpp  # last: its headless runs end the EGL contexts
 )
 target_link_libraries(viewer_tests PRIVATE ca_viewer ca_precompute ca_warnings GTest::gtest_main)
@@ -182,6 +190,11 @@ add_test(NAME ca_view.BadScriptLineNamesFileAndLine
   COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && printf 'size 64x64\\nmaterial nosuch #ffffff\\n' > ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/bad-script.txt; echo exit=$?")
 set_tests_properties(ca_view.BadScriptLineNamesFileAndLine PROPERTIES FIXTURES_REQUIRED viewer_model
   ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "bad-script.txt:2: material: no material \"nosuch\".*exit=1")
+# Every line is checked before any runs: a bad line 3 leaves line 2's screenshot unwritten.
+add_test(NAME ca_view.BadScriptLineStopsBeforeAnyLineRuns
+  COMMAND sh -c "mkdir -p ${PROJECT_BINARY_DIR}/test-output && rm -f ${PROJECT_BINARY_DIR}/test-output/never-early.png && printf 'size 64x64\\nscreenshot ${PROJECT_BINARY_DIR}/test-output/never-early.png\\nsky 99\\n' > ${PROJECT_BINARY_DIR}/test-output/bad-late-line.txt; $<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --script ${PROJECT_BINARY_DIR}/test-output/bad-late-line.txt; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/test-output/never-early.png && echo no-output")
+set_tests_properties(ca_view.BadScriptLineStopsBeforeAnyLineRuns PROPERTIES FIXTURES_REQUIRED viewer_model
+  ENVIRONMENT "EGL_PLATFORM=surfaceless" PASS_REGULAR_EXPRESSION "bad-late-line.txt:3: sky: a CIE sky type is 1..15.*exit=1.*no-output")
 # --hdr and --display: bad input ends with a message and exit 1, and leaves no file behind.
 add_test(NAME ca_view.HdrToMissingFolderFailsCleanly
   COMMAND sh -c "$<TARGET_FILE:ca-view> ${PROJECT_BINARY_DIR}/viewer-test-window-room.h5 --headless --size 64x40 --hdr ${PROJECT_BINARY_DIR}/no-such-folder/view.hdr; echo exit=$?; test ! -e ${PROJECT_BINARY_DIR}/no-such-folder && echo no-output")

@@ -255,7 +255,8 @@ void IncrementalSolve::edit(const MaterialState& materials, const LightState& li
 
 void IncrementalSolve::seed_glazed_entries(const std::vector<Rgb>& old_mono) {
   const TransportRows& rows = model_.patch_transport;
-  for (const auto& [i, k] : glazed_entries_) {
+  for (const auto& [patch, k] : glazed_entries_) {
+    const auto i = patch;  // a copy: clang 14 cannot capture a structured binding
     const TransportEntry& e = rows.entries[k];
     const Rgb delta = mono_[e.glazing] - old_mono[e.glazing];
     if (is_zero(delta)) continue;

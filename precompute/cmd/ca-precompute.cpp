@@ -121,15 +121,15 @@ int run(int argc, char** argv) {
 
   // Stage 2: the precompute and the file. A rank that fails here leaves the others inside
   // a collective: it prints and aborts the job, which leaves at most its temporary
-  // (OUT.h5.tmp.PID.RANDOM). With a checkpoint, SIGTERM (the scheduler's time limit) stops
-  // the ray stages between receivers: the blocks complete so far stay kept.
+  // (OUT.h5.tmp.PID.RANDOM). SIGTERM (the scheduler's time limit) stops the ray stages
+  // between receivers and the exchange between bounces, with a message and no output; with a
+  // checkpoint what is complete so far stays kept. Once the file is being written it is
+  // finished.
   try {
-    if (!request.checkpoint.empty() && !request.dry_run) {
-      if (rank != 0)
-        checkpoint = ca::Checkpoint::open(request.checkpoint, ca::run_inputs(scene, settings),
-                                          false, request.checkpoint_block);
-      ca::catch_stop_signals();
-    }
+    if (!request.checkpoint.empty() && !request.dry_run && rank != 0)
+      checkpoint = ca::Checkpoint::open(request.checkpoint, ca::run_inputs(scene, settings), false,
+                                        request.checkpoint_block);
+    ca::catch_stop_signals();
     const ca::Checkpoint* kept = checkpoint.enabled() ? &checkpoint : nullptr;
     if (request.dry_run) {
       if (rank != 0) return 0;
@@ -164,8 +164,13 @@ int run(int argc, char** argv) {
   } catch (const ca::Stopped& stopped) {
     // Exit 128 + signal, as the shell reports a process ended by it.
     const int code = 128 + stopped.signal();
-    std::cerr << kTool << ": " << stopped.what() << "; the blocks computed so far are kept in "
-              << request.checkpoint << ": run the same command again to resume";
+    std::cerr << kTool << ": " << stopped.what();
+    if (checkpoint.enabled())
+      std::cerr << "; the blocks computed so far are kept in " << request.checkpoint
+                << ": run the same command again to resume";
+    else
+      std::cerr << "; no file written, nothing kept (--checkpoint DIR keeps the completed stages "
+                   "for a rerun)";
     if (ranks > 1) std::cerr << " (rank " << rank << " of " << ranks << ")";
     std::cerr << std::endl;
     if (ranks > 1) MPI_Abort(MPI_COMM_WORLD, code);

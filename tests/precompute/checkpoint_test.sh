@@ -5,6 +5,10 @@
 #       SIGTERM in the direct light: exit 143 with a message, no output; resumed: identical.
 #       SIGKILL in the form-factor rows: no output; resumed: identical, kept blocks reused.
 #       A checkpoint of other settings is refused (exit 1, message, no output).
+#   bounces MPIEXEC CA_PRECOMPUTE H5DIFF SCENE WORKDIR
+#       With symbolic bounces: SIGTERM without --checkpoint: exit 143 with a message, no
+#       output. SIGKILL after a bounce was kept, before the last: no output; resumed: the
+#       kept bounces are read, identical.
 #   rank MPIEXEC CA_PRECOMPUTE H5DIFF SCENE WORKDIR
 #       2 ranks, rank 1 killed (SIGKILL) mid-run: the job fails with mpirun's message naming
 #       rank 1, no output; resumed on 2 ranks: identical to 1 rank.
@@ -88,6 +92,51 @@ single)
     { cat "$work/resume.log"; fail "the resumed run did not take the kept rows"; }
   same_as_reference "killed twice"
   echo "resumed after SIGTERM and SIGKILL: identical datasets"
+  ;;
+bounces)
+  # Bounces 1..6 formed in the exchange (2..6 stored), each one a kept block.
+  flags=("${common[@]}" --rays 256 --bounces 6 --exact-bounces 1)
+  reference
+  # 1. SIGTERM without a checkpoint, once the run has started.
+  "$precompute" "$scene" "${flags[@]}" --threads 1 -o "$work/out.h5" > "$work/term.log" 2>&1 &
+  pid=$!
+  until grep -q "^patches:" "$work/term.log"; do
+    kill -0 $pid 2> /dev/null || fail "the run ended before it started"
+    sleep 0.01
+  done
+  kill -TERM $pid
+  wait $pid
+  rc=$?
+  cat "$work/term.log"
+  [ "$rc" -eq 143 ] || fail "exit $rc after SIGTERM without a checkpoint, not 143"
+  grep -q "stopped by SIGTERM; no file written" "$work/term.log" || fail "no stop message"
+  no_output
+
+  # 2. SIGKILL between the first kept bounce and the last (a few tries: the bounces are quick).
+  run=("$precompute" "$scene" "${flags[@]}" --threads 1 --checkpoint "$work/ckpt" -o "$work/out.h5")
+  caught=""
+  for try in 1 2 3 4 5; do
+    rm -rf "$work/ckpt"
+    "${run[@]}" > "$work/kill.log" 2>&1 &
+    pid=$!
+    wait_for bounce-2 1 $pid
+    kill -STOP $pid
+    kept=$(compgen -G "$work/ckpt/bounce-*.ckpt" | wc -l)
+    kill -KILL $pid
+    wait $pid
+    if [ "$kept" -lt 6 ] && [ ! -e "$work/out.h5" ]; then caught=$kept; break; fi
+    rm -f "$work/out.h5"
+  done
+  [ -n "$caught" ] || fail "5 tries, none killed before the last bounce"
+  no_output
+  echo "SIGKILL in the exchange: $caught bounces kept"
+
+  # 3. Resumed: the kept bounces are read.
+  "${run[@]}" > "$work/resume.log" 2>&1 || { cat "$work/resume.log"; fail "resumed run failed"; }
+  grep -q "exchange: bounces 1..$caught from the checkpoint" "$work/resume.log" ||
+    { cat "$work/resume.log"; fail "the resumed run did not take the $caught kept bounces"; }
+  same_as_reference "killed in the bounces"
+  echo "resumed after a kill in the exchange: identical datasets"
   ;;
 rank)
   reference
