@@ -92,6 +92,41 @@ TEST(Checkpoint, FormFactorBlockRoundTripsExactly) {
   EXPECT_EQ(loaded, row_results());
 }
 
+TEST(Checkpoint, BounceBlockRoundTripsExactly) {
+  const Checkpoint c = Checkpoint::open(fresh_dir("bounce"), inputs(64), true);
+  ExchangeBounce b;
+  b.patches = {{{3, Monomial::from_key(0x0201), {0.1, 1.0 / 3.0, 1e-300}}}, {}};
+  b.sensors = {{{0, Monomial(), {2, 3, 4}}, {7, Monomial::from_key(1), {5, 6, 7}}}};
+  b.patch_totals = {0.5, 0.25, 1.0 / 7.0, 0};
+  b.sensor_totals = {9, 1e-9};
+  b.energy = 0.125;
+  b.total = 1.0 / 3.0;
+  b.pruned_energy = 1e-6;
+  b.terms_pruned = 11;
+  b.terms_over_degree = 2;
+  c.save("bounce-2-sensors-0-1", 40, b);
+  ExchangeBounce loaded;
+  ASSERT_EQ(c.load("bounce-2-sensors-0-1", 40, 42, 1, &loaded), BlockState::Loaded);
+  ASSERT_EQ(loaded.patches.size(), 2u);
+  ASSERT_EQ(loaded.patches[0].size(), 1u);
+  EXPECT_EQ(loaded.patches[0][0].light, 3u);
+  EXPECT_EQ(loaded.patches[0][0].monomial, Monomial::from_key(0x0201));
+  EXPECT_EQ(loaded.patches[0][0].coefficient, b.patches[0][0].coefficient);
+  EXPECT_TRUE(loaded.patches[1].empty());
+  ASSERT_EQ(loaded.sensors.size(), 1u);
+  EXPECT_EQ(loaded.sensors[0][1].coefficient, b.sensors[0][1].coefficient);
+  EXPECT_EQ(loaded.patch_totals, b.patch_totals);
+  EXPECT_EQ(loaded.sensor_totals, b.sensor_totals);
+  EXPECT_EQ(loaded.energy, b.energy);
+  EXPECT_EQ(loaded.total, b.total);
+  EXPECT_EQ(loaded.pruned_energy, b.pruned_energy);
+  EXPECT_EQ(loaded.terms_pruned, 11u);
+  EXPECT_EQ(loaded.terms_over_degree, 2u);
+  // Other receiver counts do not match.
+  EXPECT_EQ(c.load("bounce-2-sensors-0-1", 40, 42, 2, &loaded), BlockState::Damaged);
+  EXPECT_EQ(c.load("bounce-2-sensors-0-1", 40, 41, 1, &loaded), BlockState::Missing);
+}
+
 TEST(Checkpoint, DamagedBlockIsNotUsed) {
   const Checkpoint c = Checkpoint::open(fresh_dir("damaged"), inputs(64), true);
   c.save("rows-patches", 0, row_results());

@@ -1,8 +1,9 @@
+#include "precompute/symbolic_exchange.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "precompute/symbolic_exchange.h"
+#include <map>
 
 namespace ca {
 namespace {
@@ -138,4 +139,79 @@ TEST(SymbolicExchange, ResultDoesNotDependOnThreadCount) {
 }
 
 }  // namespace
+// Keeps the bounces in memory, as the checkpoint keeps them on disk.
+struct MemoryKeeper : BounceKeeper {
+  bool load(int bounce, std::size_t patches, std::size_t sensors,
+            ExchangeBounce* out) const override {
+    const auto it = kept.find(bounce);
+    if (it == kept.end() || it->second.patches.size() != patches ||
+        it->second.sensors.size() != sensors)
+      return false;
+    *out = it->second;
+    return true;
+  }
+  void save(int bounce, const ExchangeBounce& b) const override { kept[bounce] = b; }
+  void after_bounce() const override { ++after; }
+  mutable std::map<int, ExchangeBounce> kept;
+  mutable int after = 0;
+};
+
+void expect_same_sums(const std::vector<std::vector<SymbolicSum>>& a,
+                      const std::vector<std::vector<SymbolicSum>>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].size(), b[i].size()) << "receiver " << i;
+    for (std::size_t d = 0; d < a[i].size(); ++d) {
+      ASSERT_EQ(a[i][d].size(), b[i][d].size()) << "receiver " << i << " bounce " << d;
+      for (std::size_t k = 0; k < a[i][d].size(); ++k) {
+        EXPECT_EQ(a[i][d][k].light, b[i][d][k].light);
+        EXPECT_EQ(a[i][d][k].monomial, b[i][d][k].monomial);
+        EXPECT_EQ(a[i][d][k].coefficient, b[i][d][k].coefficient);
+      }
+    }
+  }
+}
+
+TEST(SymbolicExchange, ResumedAfterKeptBouncesGivesTheSameResult) {
+  // Two light groups, a sensor, pruning at every bounce: the running totals matter.
+  ExchangeInput in = uniform_enclosure(12, Reflector{0, {}});
+  for (std::size_t i = 0; i < in.patch_rows.size(); ++i) {
+    in.patch_direct[i].push_back({1, Monomial(), {1e-3 * double(i % 5), 2e-4, 1e-5}});
+    for (auto& e : in.patch_rows[i]) e.factor[1] *= 1.0 + 0.1 * double((i * 5 + e.source) % 7);
+    if (i % 3 == 0) in.reflectors[i] = Reflector{-1, Rgb(0.4, 0.5, 0.6)};
+  }
+  in.sensor_direct = {{{0, Monomial(), {2, 2, 2}}}};
+  in.sensor_rows = {in.patch_rows[4]};
+  in.light_bound = {1, 1};
+  in.light_typical = {1, 0.5};
+  in.light_group = {0, 1};
+  in.light_groups = 2;
+  ExchangeSettings settings;
+  settings.max_bounces = 5;
+  settings.tolerance = 2e-3;
+  const std::uint32_t n = static_cast<std::uint32_t>(in.patch_direct.size());
+  const ExchangeResult whole = run_exchange(in, settings, nullptr);
+  ASSERT_GT(whole.stats.terms_pruned, 0u);
+
+  MemoryKeeper keeper;
+  const ExchangeResult kept = run_exchange(in, settings, nullptr, {0, n, nullptr, &keeper});
+  EXPECT_EQ(keeper.kept.size(), 5u);
+  EXPECT_EQ(keeper.after, 5);
+  expect_same_sums(whole.patches, kept.patches);
+  // Killed after bounce 2: the rerun reads 1..2 and forms 3..5.
+  keeper.kept.erase(3);
+  keeper.kept.erase(4);
+  keeper.kept.erase(5);
+  keeper.after = 0;
+  const ExchangeResult resumed = run_exchange(in, settings, nullptr, {0, n, nullptr, &keeper});
+  EXPECT_EQ(keeper.after, 3);
+  expect_same_sums(whole.patches, resumed.patches);
+  expect_same_sums(whole.sensors, resumed.sensors);
+  EXPECT_EQ(resumed.stats.bounces, whole.stats.bounces);
+  EXPECT_EQ(resumed.stats.bounce_energy, whole.stats.bounce_energy);
+  EXPECT_EQ(resumed.stats.pruned_fraction, whole.stats.pruned_fraction);
+  EXPECT_EQ(resumed.stats.terms_pruned, whole.stats.terms_pruned);
+  EXPECT_EQ(resumed.stats.terms_kept, whole.stats.terms_kept);
+}
+
 }  // namespace ca
