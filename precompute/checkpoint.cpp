@@ -403,6 +403,7 @@ BlockState Checkpoint::load(const std::string& stage, std::size_t first, std::si
 
 void Checkpoint::save(const std::string& stage, std::size_t first,
                       const ExchangeBounce& bounce) const {
+  if (!enabled()) return;  // no encoding either
   save_bytes(stage, first, first + bounce.patches.size(), encode_bounce(bounce));
 }
 
