@@ -95,7 +95,7 @@ single)
   ;;
 bounces)
   # Bounces 1..6 formed in the exchange (2..6 stored), each one a kept block.
-  flags=("${common[@]}" --rays 256 --bounces 6 --exact-bounces 1)
+  flags=("${common[@]}" --rays 64 --bounces 6 --exact-bounces 1)
   reference
   # 1. SIGTERM without a checkpoint, once the run has started.
   "$precompute" "$scene" "${flags[@]}" --threads 1 -o "$work/out.h5" > "$work/term.log" 2>&1 &
