@@ -32,7 +32,7 @@ void CpuDisplay::update(const MaterialState& materials, const LightState& light,
 }
 
 bool CpuDisplay::refine(std::uint64_t entry_budget) {
-  if (converged()) return false;
+  if (converged() || solve_->stats().exhausted) return false;
   solve_->propagate(entry_budget);
   evaluation_ = solve_->evaluation();
   upload(last_materials_, last_light_);

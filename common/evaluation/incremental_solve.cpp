@@ -18,6 +18,10 @@ constexpr double kMaxDecay = 0.999;
 constexpr std::size_t kWhiteSamples = 8192;
 // Propagation goes down to this fraction of the tolerance.
 constexpr double kTarget = 0.5;
+// Propagation after an edit stops after reading this many times every transport entry: a
+// room of perfect reflectors (ρ = 1, closed) never loses its light and would run forever, while
+// a closed room at ρ 0.95 needs about 180 (ln 10⁻⁴ / ln 0.95) even at the slowest decay.
+constexpr std::uint64_t kMaxSweeps = 1024;
 
 bool same_light(const LightState& a, const LightState& b) {
   return a.node_moment == b.node_moment && a.sky_tint == b.sky_tint &&
@@ -407,6 +411,10 @@ bool IncrementalSolve::propagate_unknowns(Unknowns& u, std::uint64_t entry_budge
       return true;
     }
     if (stats_.entries - start >= entry_budget) return false;
+    if (stats_.entries >= kMaxSweeps * total) {
+      stats_.exhausted = true;
+      return false;
+    }
     // The block: every active patch within block_fraction of the largest, in index order.
     block.clear();
     std::uint64_t cost = 0;

@@ -53,6 +53,9 @@ struct PropagationStats {
   std::uint64_t rows_touched = 0;  // patches whose row or column was read at least once
   int rounds = 0;
   int gathers = 0;  // rounds that gathered over every row
+  // Stopped short of the bound after a fixed amount of work (reading every transport entry
+  // 1024 times): light that is not lost, as in a closed room of perfect reflectors.
+  bool exhausted = false;
 };
 
 class IncrementalSolve {
@@ -68,7 +71,8 @@ class IncrementalSolve {
   // Takes the new state: seeds the residual with exactly what changed (nothing if nothing did).
   void edit(const MaterialState& materials, const LightState& light);
   // Propagates until the bound is met or about `entry_budget` transport entries were read
-  // (a round is never split); true once converged.
+  // (a round is never split); true once converged. After an edit the work is capped
+  // (PropagationStats::exhausted), so it ends even where the light is never lost.
   bool propagate(std::uint64_t entry_budget = std::numeric_limits<std::uint64_t>::max());
   bool converged() const;
 

@@ -216,6 +216,27 @@ TEST(IncrementalSolve, DarkeningAndBrighteningBothConverge) {
   }
 }
 
+// A closed room of perfect reflectors never loses its light: the solve stops after its fixed
+// amount of work, not converged and saying so, while the same room at ρ 0.95 converges.
+TEST(IncrementalSolve, ClosedRoomOfPerfectReflectorsStopsAndSaysSo) {
+  const Model model = precompute_with_default_bounces(test::lamp_room(0.5));
+  const std::uint64_t entries = model.patch_transport.entries.size();
+  const LightState light = make_light_state(model, test::daylight(12, 35, 180),
+                                            test::with_reflectance(model, 0.95));
+  IncrementalSolve bright(model, test::with_reflectance(model, 0.95), light);
+  EXPECT_TRUE(bright.propagate());
+  EXPECT_FALSE(bright.stats().exhausted);
+  IncrementalSolve perfect(model, test::with_reflectance(model, 1.0), light);
+  EXPECT_FALSE(perfect.propagate());
+  EXPECT_TRUE(perfect.stats().exhausted);
+  EXPECT_FALSE(perfect.converged());
+  EXPECT_LE(perfect.stats().entries, 1025 * entries);
+  // An edit starts the count again, and a darker room converges.
+  perfect.edit(test::with_reflectance(model, 0.5), light);
+  EXPECT_TRUE(perfect.propagate());
+  EXPECT_FALSE(perfect.stats().exhausted);
+}
+
 TEST(IncrementalSolve, ModelWithoutRowsIsAnInputError) {
   Model model = small_room();
   model.patch_transport = {};
