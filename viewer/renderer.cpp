@@ -386,6 +386,24 @@ struct Renderer::Impl {
     target_height = h;
   }
 
+  // The scene pass's start: targets of this size bound and cleared (no patch, far depth), depth
+  // test on, back faces culled (patches are counter-clockwise seen from their front).
+  void begin_scene_pass(int w, int h) {
+    ensure_targets(w, h);
+    CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene_fbo->id()));
+    CA_GL(glViewport(0, 0, w, h));
+    const float background[4] = {0, 0, 0, -1};
+    const GLuint no_patch[4] = {RenderInfo::kNoPatch, 0, 0, 0};
+    const float far_depth = 1;
+    CA_GL(glClearNamedFramebufferfv(scene_fbo->id(), GL_COLOR, 0, background));
+    CA_GL(glClearNamedFramebufferuiv(scene_fbo->id(), GL_COLOR, 1, no_patch));
+    CA_GL(glClearNamedFramebufferfv(scene_fbo->id(), GL_DEPTH, 0, &far_depth));
+    CA_GL(glEnable(GL_DEPTH_TEST));
+    CA_GL(glDepthFunc(GL_LESS));
+    CA_GL(glFrontFace(GL_CCW));
+    CA_GL(glCullFace(GL_BACK));
+  }
+
   Impl(const Model& t, const DisplaySource& e) : tables(t), evaluator(e) {
     patches = static_cast<std::uint32_t>(t.patch_count());
     Vec3 lo(1e300), hi(-1e300);
@@ -757,24 +775,10 @@ void Renderer::draw(const Camera& camera_in, int width, int height, const Render
   const bool sun_on = sun.normal_lx.max_component() > 0 && m.patches > 0;
   const glm::mat4 sun_vp(m.sun_view_projection(glm::normalize(sun.direction)));
   if (sun_on) m.update_sun_maps(sun.direction, sun_vp);
-  m.ensure_targets(width, height);
-  const gl::Framebuffer& scene = *m.scene_fbo;
-  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene.id()));
-  CA_GL(glViewport(0, 0, width, height));
-  const float background[4] = {0, 0, 0, -1};
-  const GLuint no_patch[4] = {RenderInfo::kNoPatch, 0, 0, 0};
-  const float far_depth = 1;
-  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_COLOR, 0, background));
-  CA_GL(glClearNamedFramebufferuiv(scene.id(), GL_COLOR, 1, no_patch));
-  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_DEPTH, 0, &far_depth));
-  CA_GL(glEnable(GL_DEPTH_TEST));
-  CA_GL(glDepthFunc(GL_LESS));
-  // Patches are counter-clockwise seen from their front; the back of an opaque patch is not
-  // drawn (culled), so the plan looks through the ceiling and an elevation through nothing
-  // that faces away. Glazing is seen from both sides: a window can be picked and judged from
-  // inside.
-  CA_GL(glFrontFace(GL_CCW));
-  CA_GL(glCullFace(GL_BACK));
+  // The back of an opaque patch is not drawn (culled), so the plan looks through the ceiling
+  // and an elevation through nothing that faces away. Glazing is seen from both sides: a window
+  // can be picked and judged from inside.
+  m.begin_scene_pass(width, height);
   m.positions.bind_storage(0);
   m.triangles.bind_storage(1);
   (smooth ? m.corners : m.evaluator.patch_display()).bind_storage(2);
@@ -929,20 +933,7 @@ std::vector<float> Renderer::sun_factors(const Camera& camera_in, int width, int
   camera.origin = m.origin;
   const glm::mat4 sun_vp(m.sun_view_projection(glm::normalize(sun.direction)));
   m.update_sun_maps(sun.direction, sun_vp);
-  m.ensure_targets(width, height);
-  const gl::Framebuffer& scene = *m.scene_fbo;
-  CA_GL(glBindFramebuffer(GL_FRAMEBUFFER, scene.id()));
-  CA_GL(glViewport(0, 0, width, height));
-  const float background[4] = {0, 0, 0, -1};
-  const GLuint no_patch[4] = {RenderInfo::kNoPatch, 0, 0, 0};
-  const float far_depth = 1;
-  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_COLOR, 0, background));
-  CA_GL(glClearNamedFramebufferuiv(scene.id(), GL_COLOR, 1, no_patch));
-  CA_GL(glClearNamedFramebufferfv(scene.id(), GL_DEPTH, 0, &far_depth));
-  CA_GL(glEnable(GL_DEPTH_TEST));
-  CA_GL(glDepthFunc(GL_LESS));
-  CA_GL(glFrontFace(GL_CCW));
-  CA_GL(glCullFace(GL_BACK));
+  m.begin_scene_pass(width, height);
   m.positions.bind_storage(0);
   m.triangles.bind_storage(1);
   m.evaluator.patch_display().bind_storage(2);
