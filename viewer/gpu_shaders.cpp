@@ -294,6 +294,25 @@ void main() {
 
 namespace {
 
+}  // namespace
+
+const char* const kSmoothCornersMain = R"(
+void main() {
+  uint c = invocation();
+  if (c >= count) return;
+  vec4 sum = vec4(0.0);
+  float w = 0.0;
+  for (uint k = corner_offsets[c]; k < corner_offsets[c + 1u]; ++k) {
+    uint p = corner_patches[k];
+    sum += patch_area[p] * display[p];
+    w += patch_area[p];
+  }
+  corners[c] = w > 0.0 ? sum / w : display[c / 3u];
+}
+)";
+
+namespace {
+
 std::string projector_prelude() {
   std::string s = "#version 450\nlayout(local_size_x = 64) in;\n";
   s += "const int kBins = " + std::to_string(kProjectorBins) + ";\n";
@@ -317,20 +336,7 @@ std::string projector_corners() {
          buffer(kProjCornerPatches, "readonly", "uint corner_patches[]") +
          buffer(kProjPatchArea, "readonly", "float patch_area[]") +
          buffer(kProjDisplay, "readonly", "vec4 display[]") +
-         buffer(kProjCorners, "writeonly", "vec4 corners[]") + R"(
-void main() {
-  uint c = invocation();
-  if (c >= count) return;
-  vec4 sum = vec4(0.0);
-  float w = 0.0;
-  for (uint k = corner_offsets[c]; k < corner_offsets[c + 1u]; ++k) {
-    uint p = corner_patches[k];
-    sum += patch_area[p] * display[p];
-    w += patch_area[p];
-  }
-  corners[c] = w > 0.0 ? sum / w : display[c / 3u];
-}
-)";
+         buffer(kProjCorners, "writeonly", "vec4 corners[]") + kSmoothCornersMain;
 }
 
 std::string projector_designed() {

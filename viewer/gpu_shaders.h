@@ -76,6 +76,10 @@ enum ProjectorBinding : unsigned {
 
 inline constexpr int kProjectorBins = 4096;  // 64 per octave of the overreach, 2^-32 .. 2^32
 
+// The main() of the area-weighted smooth-corner kernel, shared by the view (viewer/renderer.cpp)
+// and the projector: it needs `count`, `invocation()` and the buffers corner_offsets,
+// corner_patches, patch_area, display (read) and corners (written) declared before it.
+extern const char* const kSmoothCornersMain;
 std::string projector_corners();     // per patch corner: the area-weighted smooth value
 std::string projector_designed();    // per pixel: designed radiance, overreach, histogram
 std::string projector_collect();     // per pixel: the overreaches in one histogram bin

@@ -10,6 +10,7 @@
 
 #include "common/base/error.h"
 #include "common/light/cie_sky.h"
+#include "viewer/gpu_shaders.h"
 #include "viewer/smooth_corners.h"
 
 namespace ca {
@@ -22,7 +23,8 @@ constexpr double kSunDiscDiameterDeg =
     0.533;  // the sun's apparent diameter (as ca-pathtrace's)  // the radiance target's alpha of
             // sky, sun and ground pixels
 
-const char* kSmoothShader = R"(#version 450
+std::string smooth_shader() {
+  return std::string(R"(#version 450
 layout(local_size_x = 64) in;
 layout(std430, binding = 0) readonly buffer B0 { uint corner_offsets[]; };
 layout(std430, binding = 1) readonly buffer B1 { uint corner_patches[]; };
@@ -30,19 +32,10 @@ layout(std430, binding = 2) readonly buffer B2 { float patch_area[]; };
 layout(std430, binding = 3) readonly buffer B3 { vec4 display[]; };
 layout(std430, binding = 4) writeonly buffer B4 { vec4 corners[]; };
 uniform uint count;
-void main() {
-  uint c = gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x;
-  if (c >= count) return;
-  vec4 sum = vec4(0);
-  float w = 0.0;
-  for (uint k = corner_offsets[c]; k < corner_offsets[c + 1u]; ++k) {
-    uint p = corner_patches[k];
-    sum += patch_area[p] * display[p];
-    w += patch_area[p];
-  }
-  corners[c] = w > 0.0 ? sum / w : display[c / 3u];
+uint invocation() { return gl_GlobalInvocationID.y * gl_NumWorkGroups.x * 64u + gl_GlobalInvocationID.x; }
+)") +
+         shaders::kSmoothCornersMain;
 }
-)";
 
 const char* kPatchVertex = R"(#version 450
 layout(std430, binding = 0) readonly buffer B0 { float positions[]; };
@@ -430,7 +423,7 @@ struct Renderer::Impl {
     std::vector<float> a(t.patch_area.begin(), t.patch_area.end());
     areas = gl::Buffer(a.size() * 4, a.data());
     corners = gl::Buffer(std::size_t{3} * patches * 16);
-    smooth = gl::Program::compute(kSmoothShader);
+    smooth = gl::Program::compute(smooth_shader());
     patch_program = gl::Program::graphics(kPatchVertex, kPatchFragment);
     display_program = gl::Program::graphics(kFullScreenVertex, kDisplayFragment);
     text_program = gl::Program::graphics(kTextVertex, kTextFragment);
