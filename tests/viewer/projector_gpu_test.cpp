@@ -73,36 +73,6 @@ Room& room() {
   return *r;
 }
 
-// The window's opening and its reveals (the glazing's extent and the reveals' inner end):
-// whether the sun reaches a point through it.
-struct Opening {
-  Vec3 lo{1e300}, hi{-1e300};
-  double inner_y = 0;
-  explicit Opening(const Model& m) {
-    Vec3 jlo(1e300), jhi(-1e300);
-    for (std::size_t i = 0; i < m.patch_count(); ++i)
-      for (std::uint32_t v : m.patch_vertices[i]) {
-        if (m.materials[m.patch_material[i]].kind == MaterialKind::Glazing) {
-          lo = glm::min(lo, m.vertices[v]);
-          hi = glm::max(hi, m.vertices[v]);
-        }
-        if (m.materials[m.patch_material[i]].name == "jamb") {
-          jlo = glm::min(jlo, m.vertices[v]);
-          jhi = glm::max(jhi, m.vertices[v]);
-        }
-      }
-    inner_y = std::abs(jlo.y - lo.y) > std::abs(jhi.y - lo.y) ? jlo.y : jhi.y;
-  }
-  bool sun_through(const Vec3& p) const {
-    for (double plane : {lo.y, inner_y}) {
-      const double t = (plane - p.y) / kSun.y;
-      const Vec3 q = p + kSun * t;
-      if (!(t > 0 && q.x > lo.x && q.x < hi.x && q.z > lo.z && q.z < hi.z)) return false;
-    }
-    return true;
-  }
-};
-
 struct Comparison {
   std::size_t pixels = 0, close = 0;
   int worst = 0;
@@ -208,7 +178,7 @@ EdgeCheck check_edge(const ProjectorCalibration& cal, const ProjectorView& view,
                      const ProjectorFrame& frame) {
   Room& r = room();
   const Model& m = r.tables;
-  const Opening opening(m);
+  const test::WindowOpening opening(m);
   const std::uint32_t floor = r.material("floor");
   double z = 0;
   for (std::uint32_t p = 0; p < m.patch_count(); ++p)
@@ -223,7 +193,7 @@ EdgeCheck check_edge(const ProjectorCalibration& cal, const ProjectorView& view,
       if (p == RenderInfo::kNoPatch || m.patch_material[p] != floor) continue;
       const Vec3 d = cal.direction(*cal.normalised({x, y}));
       const double t = (z - cal.position.z) / d.z;
-      state[i] = opening.sun_through(cal.position + d * t + Vec3(0, 0, 1e-3)) ? 1 : 0;
+      state[i] = opening.sun_through(cal.position + d * t + Vec3(0, 0, 1e-3), kSun) ? 1 : 0;
       level[i] = Rgb(frame.designed[3 * i], frame.designed[3 * i + 1], frame.designed[3 * i + 2])
                      .luminance();
     }

@@ -171,36 +171,6 @@ TEST(Screenshot, SunPatchOnTheFloorIsWhereTheSunDirectionSays) {
   EXPECT_GT(lit_sum / lit, 2.0 * (shade_sum / shade));
 }
 
-// The same through the whole opening: the ray also passes the reveals' inner end (the
-// jamb's other plane of constant y) inside the window's extent, so the reveals' shadows count.
-struct Opening {
-  Vec3 lo{1e300}, hi{-1e300};  // the glazing's extent
-  double inner_y = 0;          // the reveals' other end
-  explicit Opening(const Model& m) {
-    Vec3 jlo(1e300), jhi(-1e300);
-    for (std::size_t i = 0; i < m.patch_count(); ++i)
-      for (std::uint32_t v : m.patch_vertices[i]) {
-        if (m.materials[m.patch_material[i]].kind == MaterialKind::Glazing) {
-          lo = glm::min(lo, m.vertices[v]);
-          hi = glm::max(hi, m.vertices[v]);
-        }
-        if (m.materials[m.patch_material[i]].name == "jamb") {
-          jlo = glm::min(jlo, m.vertices[v]);
-          jhi = glm::max(jhi, m.vertices[v]);
-        }
-      }
-    inner_y = std::abs(jlo.y - lo.y) > std::abs(jhi.y - lo.y) ? jlo.y : jhi.y;
-  }
-  bool sun_through(const Vec3& p) const {
-    for (double plane : {lo.y, inner_y}) {
-      const double t = (plane - p.y) / kSun.y;
-      const Vec3 q = p + kSun * t;
-      if (!(t > 0 && q.x > lo.x && q.x < hi.x && q.z > lo.z && q.z < hi.z)) return false;
-    }
-    return true;
-  }
-};
-
 TEST(Screenshot, SunPatchEdgesAreSharpAndCarryTheSunsLight) {
   // Points of the floor on a 2 cm grid whose neighbours 3 cm away in x and y are on the same
   // side of the sun patch's geometric edge (through the pane and past the reveals): drawn lit or
@@ -209,7 +179,7 @@ TEST(Screenshot, SunPatchEdgesAreSharpAndCarryTheSunsLight) {
   const Drawn& d = room();
   const Model& m = d.tables;
   const std::uint32_t floor = material(m, "floor");
-  const Opening opening(m);  // the window and its reveals: their shadows count
+  const test::WindowOpening opening(m);  // the window and its reveals: their shadows count
   double z = 0;
   for (std::uint32_t p = 0; p < m.patch_count(); ++p)
     if (m.patch_material[p] == floor) z = m.patch_centroid[p].z;
@@ -218,11 +188,11 @@ TEST(Screenshot, SunPatchEdgesAreSharpAndCarryTheSunsLight) {
   for (double x = 0.02; x < 5; x += 0.02)
     for (double y = -4; y < 0; y += 0.02) {
       const Vec3 q(x, y, z + 1e-3);
-      const bool l = opening.sun_through(q);
+      const bool l = opening.sun_through(q, kSun);
       bool clear = true;
       for (const Vec3& o :
            {Vec3(0.03, 0, 0), Vec3(-0.03, 0, 0), Vec3(0, 0.03, 0), Vec3(0, -0.03, 0)})
-        clear &= opening.sun_through(q + o) == l;
+        clear &= opening.sun_through(q + o, kSun) == l;
       if (!clear) continue;
       const auto px = d.camera.project(q, kWidth, kHeight);
       if (!px || px->x < 0 || px->y < 0 || px->x >= kWidth || px->y >= kHeight) continue;
@@ -231,7 +201,7 @@ TEST(Screenshot, SunPatchEdgesAreSharpAndCarryTheSunsLight) {
       if (id == RenderInfo::kNoPatch || m.patch_material[id] != floor) continue;
       bool edge_near = false;
       for (const Vec3& o : {Vec3(0.1, 0, 0), Vec3(-0.1, 0, 0), Vec3(0, 0.1, 0), Vec3(0, -0.1, 0)})
-        edge_near |= opening.sun_through(q + o) != l;
+        edge_near |= opening.sun_through(q + o, kSun) != l;
       near_edge += edge_near;
       (l ? lit : shade).push_back(luminance_at(d, ix, iy));
     }

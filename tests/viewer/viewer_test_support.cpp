@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -40,6 +41,31 @@ HeadlessContext& gl_context() {
     }
   }
   return *context;
+}
+
+WindowOpening::WindowOpening(const Model& m) {
+  Vec3 jlo(1e300), jhi(-1e300);
+  for (std::size_t i = 0; i < m.patch_count(); ++i)
+    for (std::uint32_t v : m.patch_vertices[i]) {
+      if (m.materials[m.patch_material[i]].kind == MaterialKind::Glazing) {
+        lo = glm::min(lo, m.vertices[v]);
+        hi = glm::max(hi, m.vertices[v]);
+      }
+      if (m.materials[m.patch_material[i]].name == "jamb") {
+        jlo = glm::min(jlo, m.vertices[v]);
+        jhi = glm::max(jhi, m.vertices[v]);
+      }
+    }
+  inner_y = std::abs(jlo.y - lo.y) > std::abs(jhi.y - lo.y) ? jlo.y : jhi.y;
+}
+
+bool WindowOpening::sun_through(const Vec3& p, const Vec3& sun) const {
+  for (double plane : {lo.y, inner_y}) {
+    const double t = (plane - p.y) / sun.y;
+    const Vec3 q = p + sun * t;
+    if (!(t > 0 && q.x > lo.x && q.x < hi.x && q.z > lo.z && q.z < hi.z)) return false;
+  }
+  return true;
 }
 
 }  // namespace ca::test
