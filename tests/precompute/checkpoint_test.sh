@@ -43,6 +43,14 @@ same_as_reference() {
   [ ! -e "$work/ckpt" ] || fail "the checkpoint was not removed after the output was written"
 }
 
+# Runs "${run[@]}" to the end; its log must match $1 (what it took from the checkpoint, $2 if not)
+# and its file must be the reference's ($3 names the case).
+resume_to_reference() {
+  "${run[@]}" > "$work/resume.log" 2>&1 || { cat "$work/resume.log"; fail "resumed run failed"; }
+  grep -q "$1" "$work/resume.log" || { cat "$work/resume.log"; fail "$2"; }
+  same_as_reference "$3"
+}
+
 case "$mode" in
 single)
   reference
@@ -87,10 +95,8 @@ single)
   echo "SIGKILL: $(blocks rows-patches) form-factor blocks kept"
 
   # 4. Resumed to the end.
-  "${run[@]}" > "$work/resume.log" 2>&1 || { cat "$work/resume.log"; fail "resumed run failed"; }
-  grep -q "form factors: [1-9][0-9]* of [0-9]* blocks from the checkpoint" "$work/resume.log" ||
-    { cat "$work/resume.log"; fail "the resumed run did not take the kept rows"; }
-  same_as_reference "killed twice"
+  resume_to_reference "form factors: [1-9][0-9]* of [0-9]* blocks from the checkpoint" \
+    "the resumed run did not take the kept rows" "killed twice"
   echo "resumed after SIGTERM and SIGKILL: identical datasets"
   ;;
 bounces)
@@ -132,10 +138,8 @@ bounces)
   echo "SIGKILL in the exchange: $caught bounces kept"
 
   # 3. Resumed: the kept bounces are read.
-  "${run[@]}" > "$work/resume.log" 2>&1 || { cat "$work/resume.log"; fail "resumed run failed"; }
-  grep -q "exchange: bounces 1..$caught from the checkpoint" "$work/resume.log" ||
-    { cat "$work/resume.log"; fail "the resumed run did not take the $caught kept bounces"; }
-  same_as_reference "killed in the bounces"
+  resume_to_reference "exchange: bounces 1..$caught from the checkpoint" \
+    "the resumed run did not take the $caught kept bounces" "killed in the bounces"
   echo "resumed after a kill in the exchange: identical datasets"
   ;;
 rank)
